@@ -1,0 +1,7 @@
+#pragma once
+
+/// \file
+/// tiltctl: dynamics and control of multicopters whose rotors tilt. Includes every module.
+
+#include "tiltctl/control.hpp"
+#include "tiltctl/core.hpp"

@@ -1,0 +1,34 @@
+#!/usr/bin/env bash
+# Builds everything and runs every test:
+#   1. the Release build: unit tests, no-allocation tests, header and -fno-exceptions checks,
+#      install/find_package test, CLI tests, benchmark smoke runs (ctest);
+#   2. the same tests built with -fsanitize=address,undefined;
+#   3. every libFuzzer target for FUZZ_SECONDS each (default 60).
+# Exits non-zero on the first failure. TILTCTL_QUICK=1 runs step 1 only.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+bash scripts/setup.sh
+jobs=$(nproc 2>/dev/null || echo 2)
+
+echo "== Release build and tests"
+cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DTILTCTL_WERROR=ON
+cmake --build build -j "$jobs"
+ctest --test-dir build -j "$jobs" --output-on-failure
+
+if [ "${TILTCTL_QUICK:-0}" = "1" ]; then
+  echo "TILTCTL_QUICK=1: skipped the sanitizer build and the fuzzers"
+  exit 0
+fi
+
+echo "== AddressSanitizer + UndefinedBehaviorSanitizer build and tests"
+san="-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer"
+cmake -S . -B build-sanitize -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG="-O1 -g" \
+  -DCMAKE_CXX_FLAGS="$san" -DCMAKE_EXE_LINKER_FLAGS="$san" \
+  -DTILTCTL_BUILD_EXAMPLES=OFF -DTILTCTL_BUILD_BENCHMARKS=OFF -DTILTCTL_INSTALL=OFF
+cmake --build build-sanitize -j "$jobs"
+ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
+  ctest --test-dir build-sanitize -j "$jobs" --output-on-failure
+
+echo "== Fuzzing (${FUZZ_SECONDS:-60} s per target)"
+bash scripts/fuzz.sh "${FUZZ_SECONDS:-60}"

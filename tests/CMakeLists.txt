@@ -1,0 +1,56 @@
+find_package(Catch2 2.13 REQUIRED)
+include(Catch)
+
+# Shared test helpers (tests/support) and where the test vectors live.
+add_library(tiltctl_test_support INTERFACE)
+target_include_directories(tiltctl_test_support INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/support)
+target_compile_definitions(tiltctl_test_support INTERFACE
+  TILTCTL_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
+
+# One executable per module; tests/<module>/test_<header>.cpp mirrors include/tiltctl/<module>/.
+foreach(module core control io qp)
+  file(GLOB _srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/test_*.cpp)
+  if(_srcs)
+    tiltctl_add_test(tiltctl_${module}_tests ${_srcs})
+  endif()
+endforeach()
+
+# Run-time steps may not allocate: Eigen's malloc check plus a global operator-new counter.
+# Built without NDEBUG so that EIGEN_RUNTIME_NO_MALLOC's assertion is live.
+file(GLOB _runtime_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/runtime/*.cpp)
+tiltctl_add_test(tiltctl_runtime_tests ${_runtime_srcs})
+target_compile_definitions(tiltctl_runtime_tests PRIVATE EIGEN_RUNTIME_NO_MALLOC)
+target_compile_options(tiltctl_runtime_tests PRIVATE -UNDEBUG)
+
+# Every public header compiles on its own.
+file(GLOB_RECURSE _public_headers CONFIGURE_DEPENDS RELATIVE ${PROJECT_SOURCE_DIR}/include
+     ${PROJECT_SOURCE_DIR}/include/tiltctl/*.hpp)
+set(_header_tus)
+foreach(h IN LISTS _public_headers)
+  string(MAKE_C_IDENTIFIER "${h}" _id)
+  set(_tu ${CMAKE_CURRENT_BINARY_DIR}/header_check/${_id}.cpp)
+  file(CONFIGURE OUTPUT ${_tu} CONTENT "#include <${h}>\n#include <${h}>  // include guard\n")
+  list(APPEND _header_tus ${_tu})
+endforeach()
+add_library(tiltctl_header_check OBJECT ${_header_tus})
+target_link_libraries(tiltctl_header_check PRIVATE tiltctl::tiltctl)
+tiltctl_set_warnings(tiltctl_header_check)
+
+# A program using the whole API, built with -fno-exceptions -fno-rtti, and run.
+add_executable(tiltctl_no_exceptions compile/no_exceptions.cpp)
+target_link_libraries(tiltctl_no_exceptions PRIVATE tiltctl::tiltctl)
+target_compile_options(tiltctl_no_exceptions PRIVATE -fno-exceptions -fno-rtti)
+tiltctl_set_warnings(tiltctl_no_exceptions)
+add_test(NAME compile:no_exceptions COMMAND tiltctl_no_exceptions)
+
+# find_package(tiltctl CONFIG REQUIRED) from a staged install.
+if(TILTCTL_INSTALL)
+  add_test(NAME install:find_package
+    COMMAND ${CMAKE_COMMAND}
+      -DBUILD_DIR=${PROJECT_BINARY_DIR}
+      -DSTAGE_DIR=${CMAKE_CURRENT_BINARY_DIR}/install_stage
+      -DCONSUMER_SRC=${CMAKE_CURRENT_SOURCE_DIR}/install
+      -DCONSUMER_BUILD=${CMAKE_CURRENT_BINARY_DIR}/install_consumer
+      -DCXX=${CMAKE_CXX_COMPILER}
+      -P ${CMAKE_CURRENT_SOURCE_DIR}/install/run_install_test.cmake)
+endif()

@@ -1,0 +1,50 @@
+// Built with -fno-exceptions -fno-rtti: the whole API must compile and work without them.
+// Designs every controller of the library, then runs each run-time step once.
+
+#include <cstdio>
+
+#include <tiltctl/tiltctl.hpp>
+
+int main() {
+  Eigen::Matrix2d Ac;
+  Ac << 0.0, 1.0, -37.0321, -2.6471;
+  Eigen::Matrix2d Bc;
+  Bc << 0.0, 0.0, 12.0321, -12.0321;
+  const auto d = tiltctl::c2d_zoh(Ac, Bc, 0.02);
+  if (!d.ok()) return 1;
+  const auto lqr = tiltctl::design_lqr(d.value().A, d.value().B,
+                                       Eigen::Vector2d(1.6, 0.3).asDiagonal().toDenseMatrix(),
+                                       Eigen::Matrix2d::Identity() * 0.2);
+  const Eigen::Matrix<double, 1, 2> C(1.0, 0.0);
+  const auto servo = tiltctl::design_servo_lqt(Ac, Bc, C, Eigen::Matrix3d::Identity(),
+                                               Eigen::Matrix2d::Identity(), 0.02);
+  const auto lqe = tiltctl::design_lqe(d.value().A, C, Eigen::Matrix2d::Identity(),
+                                       Eigen::Matrix<double, 1, 1>::Identity());
+  if (!lqr.ok() || !servo.ok() || !lqe.ok()) return 2;
+  if (!tiltctl::is_stabilizable(d.value().A, d.value().B, tiltctl::TimeDomain::Discrete)) return 3;
+
+  const auto law = tiltctl::make_lqr_law<2, 2>(lqr.value().K);
+  const auto slaw = tiltctl::make_servo_law<2, 2, 1>(servo.value().K_i, servo.value().K_x, C, 0.02);
+  const auto obs = tiltctl::make_observer<2, 2, 1>(d.value().A, d.value().B, C, lqe.value().L,
+                                                   lqe.value().L_filter);
+  if (!law.ok() || !slaw.ok() || !obs.ok()) return 4;
+  Eigen::Vector2d x(0.1, 0.0), u;
+  tiltctl::ServoState<double, 1> ss;
+  tiltctl::ObserverState<double, 2> os;
+  if (tiltctl::lqr_step(law.value(), x, Eigen::Vector2d::Zero().eval(), u) != tiltctl::Status::Ok)
+    return 5;
+  if (tiltctl::servo_step(slaw.value(), ss, x, Eigen::Matrix<double, 1, 1>(0.1), u) !=
+      tiltctl::Status::Ok)
+    return 6;
+  if (tiltctl::observer_step(obs.value(), os, u, Eigen::Matrix<double, 1, 1>(0.1)) !=
+      tiltctl::Status::Ok)
+    return 7;
+  // A refusal travels as a value, not an exception.
+  const auto bad =
+      tiltctl::solve_dare(Eigen::Matrix2d::Identity(), Eigen::Vector2d::Zero(),
+                          Eigen::Matrix2d::Identity(), Eigen::Matrix<double, 1, 1>::Identity());
+  if (bad.ok() || bad.status() != tiltctl::Status::NotStabilizable) return 8;
+  std::printf("no-exceptions build: %s; K = [%.4f %.4f]\n", tiltctl::to_string(bad.status()),
+              lqr.value().K(0, 0), lqr.value().K(0, 1));
+  return 0;
+}

@@ -1,0 +1,5 @@
+cmake_minimum_required(VERSION 3.21)
+project(tiltctl_consumer LANGUAGES CXX)
+find_package(tiltctl 0.1 CONFIG REQUIRED)
+add_executable(consumer consumer.cpp)
+target_link_libraries(consumer PRIVATE tiltctl::tiltctl)
