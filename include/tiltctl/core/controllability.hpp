@@ -74,6 +74,40 @@ struct LostMode {
   Scalar sigma_min;                 ///< smallest singular value of the PBH matrix (scaled)
 };
 
+namespace detail {
+/// Computed eigenvalues of a defective (Jordan) block of size k scatter by ~eps^(1/k) around the
+/// true one, which puts the PBH matrix at each of them ~1e-8 away from singular; their mean is
+/// accurate to ~eps. Eigenvalues closer than this radius are tested at their mean as well.
+template <class W>
+W cluster_radius(W scale) {
+  return W(10) * std::pow(Eigen::NumTraits<W>::epsilon(), W(0.25)) * scale;
+}
+
+/// The eigenvalues themselves plus the mean of every cluster of nearby eigenvalues.
+template <class W, class Eigenvalues>
+std::vector<std::complex<W>> pbh_candidates(const Eigenvalues& ev, W scale) {
+  std::vector<std::complex<W>> out(ev.data(), ev.data() + ev.size());
+  const W r = cluster_radius<W>(scale);
+  for (Eigen::Index i = 0; i < ev.size(); ++i) {
+    std::complex<W> sum(0, 0);
+    int count = 0;
+    for (Eigen::Index j = 0; j < ev.size(); ++j) {
+      if (std::abs(ev(j) - ev(i)) <= r) {
+        sum += ev(j);
+        ++count;
+      }
+    }
+    if (count < 2) continue;
+    const std::complex<W> mean = sum / W(count);
+    bool seen = false;
+    for (const auto& c : out)
+      seen = seen || std::abs(c - mean) <= W(8) * Eigen::NumTraits<W>::epsilon() * scale;
+    if (!seen) out.push_back(mean);
+  }
+  return out;
+}
+}  // namespace detail
+
 /// PBH test: the eigenvalues lambda of A, for which `select(lambda)` holds, whose
 /// [A - lambda I, B] loses rank (i.e. that the input cannot move).
 /// \param select predicate on std::complex<Scalar>: which modes matter
@@ -98,26 +132,26 @@ std::vector<LostMode<Scalar>> uncontrollable_modes(const MatrixX<Scalar>& A,
   Bs.conservativeResize(n, kept);
   const W scale = std::max(W(1), Aw.norm());
   Eigen::EigenSolver<MatrixX<W>> es(Aw, false);
-  const auto& lambdas = es.eigenvalues();
-  for (Eigen::Index i = 0; i < n; ++i) {
-    const Complex lambda = lambdas(i);
-    if (!select(std::complex<Scalar>(static_cast<Scalar>(lambda.real()),
-                                     static_cast<Scalar>(lambda.imag())))) {
-      continue;
-    }
+  const std::vector<Complex> candidates = detail::pbh_candidates<W>(es.eigenvalues(), scale);
+  for (const Complex& lambda : candidates) {
+    const std::complex<Scalar> l(static_cast<Scalar>(lambda.real()),
+                                 static_cast<Scalar>(lambda.imag()));
     // Conjugate partners give the same answer; test each pair once.
-    if (lambda.imag() < W(0)) continue;
+    if (lambda.imag() < W(0) || !select(l)) continue;
     Eigen::Matrix<Complex, Eigen::Dynamic, Eigen::Dynamic> P(n, n + kept);
     P.leftCols(n) = Aw.template cast<Complex>();
     P.leftCols(n).diagonal().array() -= lambda;
     P.rightCols(kept) = Bs.template cast<Complex>();
     Eigen::JacobiSVD<Eigen::Matrix<Complex, Eigen::Dynamic, Eigen::Dynamic>> svd(P);
     const W smin = svd.singularValues()(n - 1);
-    if (smin <= W(tol.pbh) * scale) {
-      lost.push_back({std::complex<Scalar>(static_cast<Scalar>(lambda.real()),
-                                           static_cast<Scalar>(lambda.imag())),
-                      static_cast<Scalar>(smin / scale)});
+    if (smin > W(tol.pbh) * scale) continue;
+    // One report per mode: a cluster mean and its members name the same mode.
+    bool known = false;
+    for (const auto& m : lost) {
+      known = known || std::abs(std::complex<W>(W(m.eigenvalue.real()), W(m.eigenvalue.imag())) -
+                                lambda) <= detail::cluster_radius<W>(scale);
     }
+    if (!known) lost.push_back({l, static_cast<Scalar>(smin / scale)});
   }
   return lost;
 }
