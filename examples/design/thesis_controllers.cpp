@@ -62,7 +62,7 @@ void print_certificate(const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q, 
 bool compare(const char* what, const MatrixXd& K, const MatrixXd& printed, double tolerance) {
   const double diff = (K - printed).cwiseAbs().maxCoeff();
   const bool ok = diff <= tolerance;
-  std::printf("  %s: max |K - K_thesis| = %.2e (%s %.0e)\n", what, diff,
+  std::printf("  %s: max |K - K_thesis| = %.2e (%s %.3g)\n", what, diff,
               ok ? "within" : "NOT within", tolerance);
   return ok;
 }

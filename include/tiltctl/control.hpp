@@ -9,5 +9,6 @@
 #include "tiltctl/control/lqr.hpp"
 #include "tiltctl/control/lqr_law.hpp"
 #include "tiltctl/control/observer.hpp"
+#include "tiltctl/control/place.hpp"
 #include "tiltctl/control/servo_law.hpp"
 #include "tiltctl/control/servo_lqt.hpp"
