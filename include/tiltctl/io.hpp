@@ -1,7 +1,6 @@
 #pragma once
 
 /// \file
-/// The io module: matrix text files (read with located error messages, written round-trip
-/// exact). The lead maintains this list as io headers are added.
+/// The io module: text files read with located error messages and written round-trip exact.
 
 #include "tiltctl/io/matrix_io.hpp"

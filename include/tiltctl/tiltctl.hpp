@@ -5,3 +5,4 @@
 
 #include "tiltctl/control.hpp"
 #include "tiltctl/core.hpp"
+#include "tiltctl/io.hpp"

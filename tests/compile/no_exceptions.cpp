@@ -39,6 +39,12 @@ int main() {
   if (tiltctl::observer_step(obs.value(), os, u, Eigen::Matrix<double, 1, 1>(0.1)) !=
       tiltctl::Status::Ok)
     return 7;
+  // Text files: a parse error is a value too.
+  const auto M = tiltctl::io::parse_matrix("1 2\n3 x\n", "gains.txt");
+  if (M.ok() || M.status() != tiltctl::Status::InvalidArgument) return 9;
+  const auto gains_text = tiltctl::io::format_matrix(lqr.value().K, "attitude LQR");
+  const auto back = tiltctl::io::parse_matrix(gains_text, "K.txt", 2, 2);
+  if (!back.ok() || back.value() != lqr.value().K) return 10;
   // A refusal travels as a value, not an exception.
   const auto bad =
       tiltctl::solve_dare(Eigen::Matrix2d::Identity(), Eigen::Vector2d::Zero(),
