@@ -3,6 +3,8 @@
 
 #include <cstdio>
 
+#include <unistd.h>
+
 #include <tiltctl/tiltctl.hpp>
 
 int main() {
@@ -39,6 +41,31 @@ int main() {
   if (tiltctl::observer_step(obs.value(), os, u, Eigen::Matrix<double, 1, 1>(0.1)) !=
       tiltctl::Status::Ok)
     return 7;
+  tiltctl::ObserverState<double, 2> fs;
+  if (tiltctl::observer_correct(obs.value(), fs, Eigen::Matrix<double, 1, 1>(0.1)) !=
+          tiltctl::Status::Ok ||
+      tiltctl::observer_predict(obs.value(), fs, u) != tiltctl::Status::Ok)
+    return 11;
+  // Pole placement: state feedback, observer by duality, Ackermann.
+  const Eigen::Vector2cd poles(std::complex<double>(0.9, 0.05), std::complex<double>(0.9, -0.05));
+  const auto Kp = tiltctl::place(d.value().A, d.value().B, poles);
+  const auto Lp = tiltctl::observer_gain_by_place(d.value().A, C, poles);
+  const auto Ka = tiltctl::place_ackermann(d.value().A, Eigen::Vector2d(d.value().B.col(0)), poles);
+  if (!Kp.ok() || !Lp.ok() || !Ka.ok()) return 12;
+  // float designs
+  const auto lqr_f =
+      tiltctl::design_lqr(d.value().A.cast<float>().eval(), d.value().B.cast<float>().eval(),
+                          Eigen::Matrix2f::Identity().eval(), Eigen::Matrix2f::Identity().eval());
+  if (!lqr_f.ok()) return 13;
+  // Files: write and read back (a temporary file; removed after).
+  char path[] = "/tmp/tiltctl_no_exceptions_XXXXXX";
+  const int fd = mkstemp(path);
+  if (fd < 0) return 14;
+  close(fd);
+  const auto written = tiltctl::io::write_matrix(path, lqr.value().K, "K");
+  const auto read = tiltctl::io::read_matrix(path, 2, 2);
+  std::remove(path);
+  if (!written.ok() || !read.ok() || read.value() != lqr.value().K) return 15;
   // Text files: a parse error is a value too.
   const auto M = tiltctl::io::parse_matrix("1 2\n3 x\n", "gains.txt");
   if (M.ok() || M.status() != tiltctl::Status::InvalidArgument) return 9;

@@ -16,8 +16,8 @@ using tiltctl::Status;
 namespace {
 
 // The DARE residual computed here, independently of the library.
-double dare_relative_residual(const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q, const MatrixXd& R,
-                         const MatrixXd& P) {
+double dare_relative_residual(const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q,
+                              const MatrixXd& R, const MatrixXd& P) {
   const MatrixXd S = R + B.transpose() * P * B;
   const MatrixXd BtPA = B.transpose() * P * A;
   const MatrixXd Res = A.transpose() * P * A - BtPA.transpose() * S.llt().solve(BtPA) + Q - P;
@@ -82,6 +82,28 @@ TEST_CASE("solve_dare: residual < 1e-10 on random stabilizable systems up to 12x
   CHECK(worst < 1e-10);
 }
 
+TEST_CASE("solve_dare: Newton refinement polishes hard problems to 1e-10", "[control][dare]") {
+  // Strongly unstable systems (spectral radius up to 2.5) leave the doubling result at ~1e-8;
+  // the Newton–Kleinman steps must take it to the rounding level.
+  tiltctl_test::Random rnd(424242);
+  int max_newton = 0, solved = 0;
+  for (int trial = 0; trial < 150; ++trial) {
+    const auto n = static_cast<Eigen::Index>(rnd.integer(4, 12));
+    const auto m = static_cast<Eigen::Index>(rnd.integer(2, std::min<int>(6, static_cast<int>(n))));
+    const MatrixXd A = rnd.with_spectral_radius(n, rnd.uniform(1.5, 2.5));
+    const MatrixXd B = rnd.gaussian(n, m);
+    const MatrixXd Q = rnd.spd(n, 0.01, 10.0), R = rnd.spd(m, 0.01, 10.0);
+    const auto sol = tiltctl::solve_dare(A, B, Q, R);
+    INFO("trial " << trial << ": " << sol.message());
+    REQUIRE(sol.ok());
+    CHECK(dare_relative_residual(A, B, Q, R, sol.value().P) < 1e-10);
+    max_newton = std::max(max_newton, sol.value().newton_steps);
+    ++solved;
+  }
+  CHECK(solved == 150);
+  CHECK(max_newton >= 2);  // the refinement really iterates
+}
+
 TEST_CASE("solve_dare agrees with a long Riccati recursion", "[control][dare]") {
   tiltctl_test::Random rnd(7);
   for (int trial = 0; trial < 20; ++trial) {
@@ -122,8 +144,8 @@ TEST_CASE("solve_dare keeps an uncontrollable stable mode in place", "[control][
     nearest = std::min(nearest, std::abs(es.eigenvalues()(i) - 0.5));
   CHECK(nearest < 1e-12);
   CHECK(sol.value().spectral_radius < 1.0);
-  CHECK(dare_relative_residual(A, B, MatrixXd::Identity(3, 3), MatrixXd::Identity(1, 1), sol.value().P) <
-        1e-12);
+  CHECK(dare_relative_residual(A, B, MatrixXd::Identity(3, 3), MatrixXd::Identity(1, 1),
+                               sol.value().P) < 1e-12);
 }
 
 TEST_CASE("solve_dare refuses an uncontrollable unstable mode", "[control][dare]") {
@@ -133,6 +155,14 @@ TEST_CASE("solve_dare refuses an uncontrollable unstable mode", "[control][dare]
   const auto sol = tiltctl::solve_dare(A, B, MatrixXd::Identity(2, 2), MatrixXd::Identity(1, 1));
   REQUIRE_FALSE(sol.ok());
   CHECK(sol.status() == Status::NotStabilizable);
+  // No P: a failed fixed-size result carries NaN, never a plausible matrix.
+  const auto fixed =
+      tiltctl::solve_dare(Eigen::Matrix2d(A), Eigen::Vector2d(B), Eigen::Matrix2d::Identity(),
+                          Eigen::Matrix<double, 1, 1>::Identity());
+  REQUIRE(fixed.status() == Status::NotStabilizable);
+  CHECK(fixed.value().P.array().isNaN().all());
+  CHECK(fixed.value().K.array().isNaN().all());
+  CHECK(sol.value().P.size() == 0);
   const std::string msg = sol.message();
   CHECK(msg.find("not stabilizable") != std::string::npos);
   CHECK(msg.find("1.03") != std::string::npos);
@@ -232,6 +262,13 @@ TEST_CASE("solve_dare works on fixed sizes and float", "[control][dare]") {
                           Eigen::Matrix<double, 1, 1>::Identity());
   REQUIRE(ref.ok());
   CHECK((sol.value().P.cast<double>() - ref.value().P).norm() <= 1e-6 * ref.value().P.norm());
+  // The returned float P, checked in double here: it solves the DARE to float precision.
+  const Eigen::MatrixXd Pf = sol.value().P.cast<double>();
+  CHECK(dare_relative_residual(A.cast<double>(), B.cast<double>(), Eigen::MatrixXd::Identity(2, 2),
+                               Eigen::MatrixXd::Identity(1, 1), Pf) < 1e-6);
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(Pf);
+  CHECK(es.eigenvalues().minCoeff() > 0.0);
+  CHECK(sol.value().residual < 1e-6f);
   CHECK((sol.value().K.cast<double>() - ref.value().K).norm() <= 1e-6 * ref.value().K.norm());
   CHECK(sol.value().spectral_radius < 1.0f);
 }

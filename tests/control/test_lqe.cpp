@@ -110,8 +110,13 @@ TEST_CASE("design_lqe refuses undetectable models and bad input", "[control][lqe
   expect_invalid(tiltctl::design_lqe(A, C, I2, MatrixXd::Zero(1, 1)),
                  "Rn is not positive definite");
   MatrixXd Cnan = C;
-  Cnan(0, 0) = std::nan("");
-  expect_invalid(tiltctl::design_lqe(A, Cnan, I2, I1), "NaN");
+  Cnan(0, 1) = std::nan("");
+  expect_invalid(tiltctl::design_lqe(A, Cnan, I2, I1), "C(0,1) is NaN");
+  MatrixXd Anan = A;
+  Anan(1, 0) = std::nan("");
+  expect_invalid(tiltctl::design_lqe(Anan, C, I2, I1), "A(1,0) is NaN");
+  expect_invalid(tiltctl::design_lqe(A, MatrixXd::Zero(0, 2), I2, MatrixXd::Zero(0, 0)),
+                 "C has no rows");
 }
 
 TEST_CASE("design_lqe: float instantiation", "[control][lqe]") {

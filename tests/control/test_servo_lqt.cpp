@@ -2,6 +2,7 @@
 
 #include <catch2/catch.hpp>
 
+#include <cmath>
 #include <string>
 
 #include <tiltctl/control/servo_lqt.hpp>
@@ -26,8 +27,8 @@ TEST_CASE("design_servo_lqt reproduces the thesis LQT gains", "[control][lqt][th
   // The tilting-rotor gains of §7.3.3 do not reproduce to their printed digits from any model
   // the thesis states (reference/thesis-gains.md §3); 0.025 is the documented gap.
   const ThesisLqtCase cases[] = {{"lqt_fixed_rotor_sec7_3_3", 1e-4},
-                        {"lqt_tilt_rotor_sec7_3_3", 0.025},
-                        {"alt_lqt_sec8_5_2", 1e-4}};
+                                 {"lqt_tilt_rotor_sec7_3_3", 0.025},
+                                 {"alt_lqt_sec8_5_2", 1e-4}};
   for (const auto& k : cases) {
     INFO(k.name);
     const auto c = tiltctl_test::thesis_case(k.name);
@@ -86,6 +87,13 @@ TEST_CASE("design_servo_lqt refuses what cannot work", "[control][lqt]") {
          tiltctl::Status::InvalidArgument, "Q is 2x2");
   expect(tiltctl::design_servo_lqt(A, B, C, Q, MatrixXd::Identity(2, 2) * -1.0, 0.02),
          tiltctl::Status::InvalidArgument, "R is not positive definite");
+  MatrixXd Anan = A, Bnan = B;
+  Anan(0, 0) = std::nan("");
+  Bnan(1, 1) = INFINITY;
+  expect(tiltctl::design_servo_lqt(Anan, B, C, Q, R, 0.02), tiltctl::Status::InvalidArgument,
+         "Ac(0,0) is NaN");
+  expect(tiltctl::design_servo_lqt(A, Bnan, C, Q, R, 0.02), tiltctl::Status::InvalidArgument,
+         "Bc(1,1) is inf");
   // Two tracked outputs, one input: both integrators cannot be held.
   MatrixXd A2 = MatrixXd::Zero(2, 2), B2(2, 1), C2 = MatrixXd::Identity(2, 2);
   A2 << -1, 0, 0, -2;

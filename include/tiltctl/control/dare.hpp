@@ -32,16 +32,21 @@ struct DareSettings {
   /// Doubling stops when ||H(k+1) - H(k)|| <= tolerance ||H(k+1)||.
   Scalar tolerance = Scalar(8) * Eigen::NumTraits<Scalar>::epsilon();
   /// Certificate: largest accepted relative residual (see DareSolution::residual).
-  Scalar max_residual = std::sqrt(Eigen::NumTraits<Scalar>::epsilon());
+  /// The solve runs in double also for float (see DesignScalar), so the bound is double's.
+  Scalar max_residual =
+      Scalar(std::sqrt(Eigen::NumTraits<detail::DesignScalar<Scalar>>::epsilon()));
   RankTolerance<Scalar> rank{};  ///< PBH tolerances of the stabilizability/detectability tests
 };
 
 /// The stabilizing DARE solution with its certificate.
 template <class Scalar = double, int Nx = Eigen::Dynamic, int Nu = Eigen::Dynamic>
 struct DareSolution {
-  Matrix<Scalar, Nx, Nx> P;  ///< (Nx×Nx) stabilizing solution, symmetric, P ⪰ 0
-  Matrix<Scalar, Nu, Nx> K;  ///< (Nu×Nx) gain (R + B'PB)^-1 B'PA; u = -K x
-  /// ||P - A'PA + A'PB(R+B'PB)^-1B'PA - Q||_F / max(||P||_F, ||Q||_F, ||A'PA||_F)
+  Matrix<Scalar, Nx, Nx> P =
+      detail::unset<Matrix<Scalar, Nx, Nx>>();  ///< (Nx×Nx) stabilizing solution, symmetric, P ⪰ 0
+  Matrix<Scalar, Nu, Nx> K =
+      detail::unset<Matrix<Scalar, Nu, Nx>>();  ///< (Nu×Nx) gain (R + B'PB)^-1 B'PA; u = -K x
+  /// ||P - A'PA + A'PB(R+B'PB)^-1B'PA - Q||_F / max(||P||_F, ||Q||_F, ||A'PA||_F) of the
+  /// returned P (for float: after rounding to float)
   Scalar residual{0};
   Scalar symmetry_defect{0};   ///< ||P - P'||_max / max(1, ||P||_max) before symmetrisation
   Scalar min_eigenvalue_P{0};  ///< smallest eigenvalue of P (>= -tolerance ||P||)
@@ -152,6 +157,7 @@ void newton_refine(const MatrixX<W>& A, const MatrixX<W>& B, const MatrixX<W>& Q
     if (!(resn < res)) break;
     w.P = Pn;
     w.K.swap(Kn);
+    Res.swap(Resn);  // the next step corrects the new residual
     res = resn;
     ++w.newton;
   }
@@ -248,6 +254,10 @@ inline std::string describe_mode(std::complex<double> l) {
 template <class Scalar, class W>
 std::string certificate_failure(const DareWork<W>& w, const DareSettings<Scalar>& s) {
   if (!w.P.allFinite() || !w.K.allFinite()) return "the solution is not finite";
+  if (!(w.symmetry_defect <= std::sqrt(Eigen::NumTraits<W>::epsilon()))) {
+    return format("the Riccati iterate lost symmetry (relative defect %.3g)",
+                  static_cast<double>(w.symmetry_defect));
+  }
   if (!(w.residual <= W(s.max_residual))) {
     return format(
         "relative residual %.3g exceeds %.3g; the problem is too ill-conditioned "
@@ -266,6 +276,27 @@ std::string certificate_failure(const DareWork<W>& w, const DareSettings<Scalar>
         static_cast<double>(w.rho));
   }
   return {};
+}
+
+/// Relative residual of the working-precision solution P after rounding it to Scalar: what the
+/// caller actually gets. Equal to the working residual when Scalar is the working precision.
+template <class Scalar, class W>
+W rounded_residual(const MatrixX<Scalar>& A, const MatrixX<Scalar>& B, const MatrixX<Scalar>& Q,
+                   const MatrixX<Scalar>& R, const MatrixX<W>& P) {
+  MatrixX<W> K, Res;
+  return dare_gain_residual(MatrixX<W>(A.template cast<W>()), MatrixX<W>(B.template cast<W>()),
+                            symmetrized(MatrixX<W>(Q.template cast<W>())),
+                            symmetrized(MatrixX<W>(R.template cast<W>())),
+                            MatrixX<W>(P.template cast<Scalar>().template cast<W>()), K, Res);
+}
+
+/// The returned (rounded) solution must still solve the equation to the Scalar's precision.
+template <class Scalar, class W>
+std::string rounding_failure(W residual) {
+  const W bound = std::sqrt(W(Eigen::NumTraits<Scalar>::epsilon()));
+  if (residual <= bound) return {};
+  return format("rounded to the requested scalar, the solution has relative residual %.3g > %.3g",
+                static_cast<double>(residual), static_cast<double>(bound));
 }
 
 /// Names of the four DARE arguments as the caller knows them (design_lqe passes its own).
@@ -344,14 +375,16 @@ solve_dare(const Eigen::MatrixBase<DerivedA>& A, const Eigen::MatrixBase<Derived
     case detail::DareFailure::None:
       break;
   }
-  const std::string uncertified = detail::certificate_failure<Scalar>(w, settings);
+  const W returned_residual = detail::rounded_residual<Scalar>(Ad, Bd, Qd, Rd, w.P);
+  std::string uncertified = detail::certificate_failure<Scalar>(w, settings);
+  if (uncertified.empty()) uncertified = detail::rounding_failure<Scalar>(returned_residual);
   if (!uncertified.empty()) {
     return Result<Out>::failure(Status::NotConverged, "solve_dare: " + uncertified);
   }
   Out sol;
   sol.P = w.P.template cast<Scalar>();
   sol.K = w.K.template cast<Scalar>();
-  sol.residual = static_cast<Scalar>(w.residual);
+  sol.residual = static_cast<Scalar>(returned_residual);
   sol.symmetry_defect = static_cast<Scalar>(w.symmetry_defect);
   sol.min_eigenvalue_P = static_cast<Scalar>(w.min_eig);
   sol.spectral_radius = static_cast<Scalar>(w.rho);

@@ -17,11 +17,15 @@ namespace tiltctl {
 /// Observer design product (steady-state Kalman gains).
 template <class Scalar = double, int Nx = Eigen::Dynamic, int Ny = Eigen::Dynamic>
 struct ObserverGains {
-  Matrix<Scalar, Nx, Ny> L;         ///< (Nx×Ny) predictor gain (thesis eq 8.18)
-  Matrix<Scalar, Nx, Ny> L_filter;  ///< (Nx×Ny) filter (measurement-update) gain
-  Matrix<Scalar, Nx, Nx> P;         ///< (Nx×Nx) steady a-priori error covariance
-  Eigen::Matrix<std::complex<Scalar>, Nx, 1> observer_poles;  ///< eig(A - L C), |.| < 1
-  Scalar residual{0};                                         ///< relative DARE residual
+  Matrix<Scalar, Nx, Ny> L =
+      detail::unset<Matrix<Scalar, Nx, Ny>>();  ///< (Nx×Ny) predictor gain (thesis eq 8.18)
+  Matrix<Scalar, Nx, Ny> L_filter =
+      detail::unset<Matrix<Scalar, Nx, Ny>>();  ///< (Nx×Ny) filter (measurement-update) gain
+  Matrix<Scalar, Nx, Nx> P =
+      detail::unset<Matrix<Scalar, Nx, Nx>>();  ///< (Nx×Nx) steady a-priori error covariance
+  Eigen::Matrix<std::complex<Scalar>, Nx, 1> observer_poles =
+      detail::unset<Eigen::Matrix<std::complex<Scalar>, Nx, 1>>();  ///< eig(A - L C), |.| < 1
+  Scalar residual{0};                                               ///< relative DARE residual
 };
 
 /// Steady-state Kalman gains for x+ = A x + B u + w, y = C x + v.
@@ -57,8 +61,17 @@ design_lqe(const Eigen::MatrixBase<DerivedA>& A, const Eigen::MatrixBase<Derived
                        static_cast<long>(C.rows()), static_cast<long>(C.cols()),
                        static_cast<long>(A.rows())));
   }
-  std::string e = detail::check_dare_arguments(MatrixX<Scalar>(At), MatrixX<Scalar>(Ct), Q, R,
-                                               detail::DareNames{"A", "C'", "Qn", "Rn"});
+  if (C.rows() == 0) {
+    return Result<Out>::failure(
+        Status::InvalidArgument,
+        "design_lqe: C has no rows: the observer needs at least one output");
+  }
+  // Finiteness before transposing, so that messages quote the user's own indices.
+  std::string e = detail::check_finite("A", A);
+  if (e.empty()) e = detail::check_finite("C", C);
+  if (!e.empty()) return Result<Out>::failure(Status::InvalidArgument, "design_lqe: " + e);
+  e = detail::check_dare_arguments(MatrixX<Scalar>(At), MatrixX<Scalar>(Ct), Q, R,
+                                   detail::DareNames{"A", "C'", "Qn", "Rn"});
   if (!e.empty()) return Result<Out>::failure(Status::InvalidArgument, "design_lqe: " + e);
   detail::DareWork<W> w;
   const auto outcome = detail::solve_dare_core<Scalar>(At, Ct, Q, R, settings, w);
@@ -81,7 +94,9 @@ design_lqe(const Eigen::MatrixBase<DerivedA>& A, const Eigen::MatrixBase<Derived
     case detail::DareFailure::None:
       break;
   }
-  const std::string uncertified = detail::certificate_failure<Scalar>(w, settings);
+  const W returned_residual = detail::rounded_residual<Scalar>(At, Ct, Q, R, w.P);
+  std::string uncertified = detail::certificate_failure<Scalar>(w, settings);
+  if (uncertified.empty()) uncertified = detail::rounding_failure<Scalar>(returned_residual);
   if (!uncertified.empty()) {
     return Result<Out>::failure(Status::NotConverged, "design_lqe: " + uncertified);
   }
@@ -93,7 +108,7 @@ design_lqe(const Eigen::MatrixBase<DerivedA>& A, const Eigen::MatrixBase<Derived
   g.P = w.P.template cast<Scalar>();
   g.L = w.K.transpose().template cast<Scalar>();
   g.L_filter = Lf.template cast<Scalar>();
-  g.residual = static_cast<Scalar>(w.residual);
+  g.residual = static_cast<Scalar>(returned_residual);
   const MatrixX<Scalar> Aobs = MatrixX<Scalar>(A) - MatrixX<Scalar>(g.L) * MatrixX<Scalar>(C);
   g.observer_poles = detail::eigenvalues_of<Scalar, Nx>(Aobs);
   return g;

@@ -17,9 +17,13 @@ namespace tiltctl {
 /// LQR design product: the gain, the Riccati solution and where the closed loop ends up.
 template <class Scalar = double, int Nx = Eigen::Dynamic, int Nu = Eigen::Dynamic>
 struct LqrGains {
-  Matrix<Scalar, Nu, Nx> K;  ///< (Nu×Nx) state feedback, u = -K x
-  Matrix<Scalar, Nx, Nx> P;  ///< (Nx×Nx) stabilizing DARE solution (cost-to-go x'Px)
-  Eigen::Matrix<std::complex<Scalar>, Nx, 1> closed_loop_poles;  ///< eig(A - BK), |.| < 1
+  Matrix<Scalar, Nu, Nx> K =
+      detail::unset<Matrix<Scalar, Nu, Nx>>();  ///< (Nu×Nx) state feedback, u = -K x
+  Matrix<Scalar, Nx, Nx> P =
+      detail::unset<Matrix<Scalar, Nx, Nx>>();  ///< (Nx×Nx) stabilizing DARE solution (cost-to-go
+                                                ///< x'Px)
+  Eigen::Matrix<std::complex<Scalar>, Nx, 1> closed_loop_poles =
+      detail::unset<Eigen::Matrix<std::complex<Scalar>, Nx, 1>>();  ///< eig(A - BK), |.| < 1
   Scalar residual{0};  ///< relative DARE residual of P (see DareSolution)
 };
 

@@ -5,7 +5,7 @@
 /// (Kautsky-Nichols-Van Dooren 1985; Tits-Yang 1996 rank-2 updates of pairs of real poles and
 /// of conjugate pairs, KNV method 0 for a lone real pole, all maximising |det X|); Ackermann's
 /// formula for single input as a cross-check; Luenberger observer gains by duality. See
-/// docs/control-place.md and detail/place_eigenstructure.hpp.
+/// docs/control.md ("place") and detail/place_eigenstructure.hpp.
 ///
 /// All functions are design time: they may allocate, never throw, and return a verified value
 /// or a status with a message saying what to fix.

@@ -20,13 +20,17 @@ template <class Scalar = double, int Nx = Eigen::Dynamic, int Nu = Eigen::Dynami
           int Ny = Eigen::Dynamic>
 struct ServoGains {
   static constexpr int Nz = detail::add_sizes(Ny, Nx);
-  Matrix<Scalar, Nu, Nz> K;                 ///< (Nu×(Ny+Nx)) = [K_i K_x]; u = -K z
-  Matrix<Scalar, Nu, Ny> K_i;               ///< (Nu×Ny) integral gain (on ∫(Cc x - r) dt)
-  Matrix<Scalar, Nu, Nx> K_x;               ///< (Nu×Nx) state gain
+  Matrix<Scalar, Nu, Nz> K =
+      detail::unset<Matrix<Scalar, Nu, Nz>>();  ///< (Nu×(Ny+Nx)) = [K_i K_x]; u = -K z
+  Matrix<Scalar, Nu, Ny> K_i =
+      detail::unset<Matrix<Scalar, Nu, Ny>>();  ///< (Nu×Ny) integral gain (on ∫(Cc x - r) dt)
+  Matrix<Scalar, Nu, Nx> K_x = detail::unset<Matrix<Scalar, Nu, Nx>>();  ///< (Nu×Nx) state gain
   DiscreteModel<Scalar, Nz, Nu> augmented;  ///< ZOH of the augmented model (Ad, Bd, Ts)
-  Matrix<Scalar, Nz, Nz> P;                 ///< DARE solution of the augmented problem
-  Eigen::Matrix<std::complex<Scalar>, Nz, 1> closed_loop_poles;  ///< eig(Ad - Bd K)
-  Scalar residual{0};                                            ///< relative DARE residual
+  Matrix<Scalar, Nz, Nz> P =
+      detail::unset<Matrix<Scalar, Nz, Nz>>();  ///< DARE solution of the augmented problem
+  Eigen::Matrix<std::complex<Scalar>, Nz, 1> closed_loop_poles =
+      detail::unset<Eigen::Matrix<std::complex<Scalar>, Nz, 1>>();  ///< eig(Ad - Bd K)
+  Scalar residual{0};                                               ///< relative DARE residual
 };
 
 /// Designs the LQT servomechanism of thesis §7.3.
@@ -60,6 +64,8 @@ design_servo_lqt(const Eigen::MatrixBase<DerivedA>& Ac, const Eigen::MatrixBase<
   std::string e;
   if (!(e = detail::check_size("Bc", Bc, nx, nu, "one row per state of Ac")).empty() ||
       !(e = detail::check_size("Cc", Cc, ny, nx, "one column per state of Ac")).empty() ||
+      !(e = detail::check_finite("Ac", Ac)).empty() ||
+      !(e = detail::check_finite("Bc", Bc)).empty() ||
       !(e = detail::check_finite("Cc", Cc)).empty()) {
     return fail(e);
   }

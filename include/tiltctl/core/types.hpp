@@ -39,6 +39,17 @@ struct type_identity {
 };
 template <class T>
 using NonDeduced = typename type_identity<T>::type;
+/// The value of a design product's matrix before it is computed: NaN-filled when fixed-size
+/// (so that a failed Result never carries plausible garbage), empty when dynamic.
+template <class M>
+M unset() {
+  if constexpr (M::SizeAtCompileTime == Eigen::Dynamic) {
+    return M();
+  } else {
+    using Real = typename Eigen::NumTraits<typename M::Scalar>::Real;
+    return M::Constant(typename M::Scalar(Eigen::NumTraits<Real>::quiet_NaN()));
+  }
+}
 /// The common compile-time size of two, preferring a fixed one (for checked-at-setup inputs).
 constexpr int common_size(int a, int b) { return a == Eigen::Dynamic ? b : a; }
 }  // namespace detail
