@@ -48,10 +48,14 @@ int main() {
     return 11;
   // Pole placement: state feedback, observer by duality, Ackermann.
   const Eigen::Vector2cd poles(std::complex<double>(0.9, 0.05), std::complex<double>(0.9, -0.05));
-  const auto Kp = tiltctl::place(d.value().A, d.value().B, poles);
+  // (the two rotor columns of B are dependent: place refuses B itself, so use one of them)
+  const auto Kp = tiltctl::place(d.value().A, Eigen::Vector2d(d.value().B.col(0)), poles);
   const auto Lp = tiltctl::observer_gain_by_place(d.value().A, C, poles);
   const auto Ka = tiltctl::place_ackermann(d.value().A, Eigen::Vector2d(d.value().B.col(0)), poles);
-  if (!Kp.ok() || !Lp.ok() || !Ka.ok()) return 12;
+  if (!Kp.ok() || !Lp.ok() || !Ka.ok()) {
+    std::printf("place: %s | %s | %s\n", Kp.message(), Lp.message(), Ka.message());
+    return 12;
+  }
   // float designs
   const auto lqr_f =
       tiltctl::design_lqr(d.value().A.cast<float>().eval(), d.value().B.cast<float>().eval(),
@@ -66,6 +70,17 @@ int main() {
   const auto read = tiltctl::io::read_matrix(path, 2, 2);
   std::remove(path);
   if (!written.ok() || !read.ok() || read.value() != lqr.value().K) return 15;
+  // The bundled QP: setup once, then a warm-started solve and an infeasible one.
+  tiltctl::qp::ActiveSetSolver<double, 2, 1> qp;
+  const Eigen::Matrix<double, 1, 2> Aqp(1.0, 1.0);
+  if (qp.setup(Eigen::Matrix2d::Identity(), Aqp) != tiltctl::Status::Ok) return 16;
+  const Eigen::Vector2d f(-1.0, -1.0), lb(-10.0, -10.0), ub(10.0, 10.0);
+  if (qp.solve(f, lb, ub, Eigen::Matrix<double, 1, 1>(-1.0), Eigen::Matrix<double, 1, 1>(1.0)) !=
+      tiltctl::Status::Ok)
+    return 17;
+  if (qp.solve(f, lb, ub, Eigen::Matrix<double, 1, 1>(30.0), Eigen::Matrix<double, 1, 1>(40.0)) !=
+      tiltctl::Status::Infeasible)
+    return 18;
   // Text files: a parse error is a value too.
   const auto M = tiltctl::io::parse_matrix("1 2\n3 x\n", "gains.txt");
   if (M.ok() || M.status() != tiltctl::Status::InvalidArgument) return 9;

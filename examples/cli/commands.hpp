@@ -1,0 +1,22 @@
+#pragma once
+
+// The subcommands of the `tiltctl` tool. Each one registers itself on the parent app and
+// stores in `run` the function that executes it and returns the process exit code:
+// 0 success, 1 solver/design failure, 2 bad input (one-line message on stderr naming the file,
+// the line and the field).
+
+#include <functional>
+
+#include <CLI/CLI.hpp>
+
+namespace tiltctl_cli {
+
+/// Exit codes shared by every subcommand.
+enum ExitCode : int { kExitOk = 0, kExitFailure = 1, kExitBadInput = 2 };
+
+using Runner = std::function<int()>;
+
+/// `tiltctl qp FILE.qp [--json]`: solves one QP file (cmd_qp.cpp).
+void add_qp_command(CLI::App& app, Runner& run);
+
+}  // namespace tiltctl_cli

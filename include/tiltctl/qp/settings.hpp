@@ -1,0 +1,44 @@
+#pragma once
+
+/// \file
+/// Settings of the dual active-set QP solver (`ActiveSetSolver<Scalar, Nv, Nc>::Settings`).
+
+#include <type_traits>
+
+namespace tiltctl::qp {
+
+/// Tuning of `ActiveSetSolver`. The defaults suit double-precision MPC problems and the
+/// Maros–Mészáros dense set; `float` gets looser defaults (chosen by the Scalar type).
+///
+/// All tolerances are relative (scaled), see docs/qp.md "Tolerances".
+/// \tparam Scalar float or double
+template <class Scalar>
+struct ActiveSetSettings {
+  /// Cap on active-set iterations (one iteration = one constraint added, removed or
+  /// exchanged). solve() returns MaxIterations when it is hit; iterations() never exceeds it.
+  int max_iterations = 1000;
+
+  /// Primal feasibility: constraint r counts as violated when its violation exceeds
+  /// tolerance * (1 + |bound_r| + ||a_r|| * ||x||_inf).
+  Scalar tolerance = std::is_same<Scalar, float>::value ? Scalar(1e-5) : Scalar(1e-10);
+
+  /// Dual feasibility: a working-set multiplier of the wrong sign blocks only when it is wrong
+  /// by more than dual_tolerance * (1 + max|lambda|).
+  Scalar dual_tolerance = std::is_same<Scalar, float>::value ? Scalar(1e-6) : Scalar(1e-12);
+
+  /// A constraint whose normal is this close (relative squared distance in the least-distance
+  /// metric, D_kk / ||m_k||^2) to the span of the working set is treated as linearly dependent.
+  Scalar singular_tolerance = std::is_same<Scalar, float>::value ? Scalar(1e-6) : Scalar(1e-12);
+
+  /// Iterations without strict progress of the dual objective before the cycling guard fires
+  /// (first: refactorise the working set; second: return Cycling). 0 = automatic, 3 n + 30.
+  int cycle_limit = 0;
+
+  /// Cap on the iterative-refinement steps of (x, lambda) on the KKT system of the working
+  /// set, taken at the end and, when the working set is ill-conditioned, at every full step.
+  /// Refinement stops as soon as the residuals are at round-off level (usually after 0 or 1
+  /// step; each costs about one iteration). Recovers accuracy when H is ill-conditioned.
+  int refinement_steps = 5;
+};
+
+}  // namespace tiltctl::qp

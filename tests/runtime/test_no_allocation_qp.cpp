@@ -1,0 +1,94 @@
+// ActiveSetSolver::solve() allocates nothing: Eigen's malloc check (EIGEN_RUNTIME_NO_MALLOC)
+// and the global operator-new counter, over a whole MPC sequence (warm and cold), infeasible,
+// iteration-capped and invalid calls, for fixed and dynamic sizes.
+#include <catch2/catch.hpp>
+
+#include <limits>
+#include <string>
+
+#include <tiltctl/io/qp_file.hpp>
+#include <tiltctl/qp.hpp>
+
+#include "tiltctl_test/no_allocation.hpp"
+
+using tiltctl::Status;
+
+namespace {
+
+template <class Solver, class Seq>
+void run_sequence(Solver& s, const Seq& seq, bool cold) {
+  using VNv = typename Solver::VectorNv;
+  using VNc = typename Solver::VectorNc;
+  for (const auto& q : seq.qps) {
+    // Conversions (and their allocations, for Dynamic) happen outside the guarded block.
+    const VNv f = q.f, lb = q.lb, ub = q.ub;
+    const VNc lbA = q.lbA, ubA = q.ubA;
+    tiltctl_test::NoAllocationScope guard;
+    if (cold) s.reset_working_set();
+    const Status st = s.solve(f, lb, ub, lbA, ubA);
+    REQUIRE(guard.release() == 0);
+    REQUIRE(st == Status::Ok);
+  }
+}
+
+const auto& sequence() {
+  static const auto seq = tiltctl::io::read_qps<double>(std::string(TILTCTL_TEST_DATA_DIR) +
+                                                        "/qp_sequences/mpc18x6.qps");
+  return seq;
+}
+
+}  // namespace
+
+TEST_CASE("QP solve allocates nothing (fixed sizes)", "[qp][runtime]") {
+  REQUIRE(sequence().ok());
+  const auto& seq = sequence().value();
+  tiltctl::qp::ActiveSetSolver<double, 12, 12> s;
+  REQUIRE(s.setup(seq.H, seq.A) == Status::Ok);
+  run_sequence(s, seq, false);
+  run_sequence(s, seq, true);
+  tiltctl::qp::ActiveSetSolver<float, 12, 12> sf;
+  REQUIRE(sf.setup(seq.H.cast<float>(), seq.A.cast<float>()) == Status::Ok);
+  const auto& q = seq.qps[100];
+  const Eigen::Matrix<float, 12, 1> f = q.f.cast<float>(), lb = q.lb.cast<float>(),
+                                    ub = q.ub.cast<float>(), lbA = q.lbA.cast<float>(),
+                                    ubA = q.ubA.cast<float>();
+  tiltctl_test::NoAllocationScope guard;
+  const Status st = sf.solve(f, lb, ub, lbA, ubA);
+  REQUIRE(guard.release() == 0);
+  CHECK(st == Status::Ok);
+}
+
+TEST_CASE("QP solve allocates nothing (dynamic sizes, every exit path)", "[qp][runtime]") {
+  REQUIRE(sequence().ok());
+  const auto& seq = sequence().value();
+  tiltctl::qp::ActiveSetSolver<double> s;
+  REQUIRE(s.setup(seq.H, seq.A) == Status::Ok);
+  run_sequence(s, seq, false);
+  run_sequence(s, seq, true);
+
+  // Infeasible: rows u_prev + T du >= 1 cannot hold with |du| <= 0.05.
+  const auto& q = seq.qps[10];
+  Eigen::VectorXd lbA = Eigen::VectorXd::Constant(12, 1.0), ubA = q.ubA.cwiseMax(1.0);
+  Eigen::VectorXd bad_f = q.f;
+  bad_f(0) = std::numeric_limits<double>::quiet_NaN();
+  {
+    tiltctl_test::NoAllocationScope guard;
+    const Status st = s.solve(q.f, q.lb, q.ub, lbA, ubA);
+    const Status st2 = s.solve(bad_f, q.lb, q.ub, q.lbA, q.ubA);
+    REQUIRE(guard.release() == 0);
+    CHECK(st == Status::Infeasible);
+    CHECK(st2 == Status::InvalidArgument);
+  }
+  // Iteration cap.
+  tiltctl::qp::ActiveSetSolver<double>::Settings set;
+  set.max_iterations = 1;
+  REQUIRE(s.setup(seq.H, seq.A, set) == Status::Ok);
+  const auto& q2 = seq.qps[1];
+  const Eigen::VectorXd f100 = q2.f * 100.0;
+  {
+    tiltctl_test::NoAllocationScope guard;
+    const Status st = s.solve(f100, q2.lb, q2.ub, q2.lbA, q2.ubA);
+    REQUIRE(guard.release() == 0);
+    CHECK((st == Status::MaxIterations || st == Status::Ok));
+  }
+}
