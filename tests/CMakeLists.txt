@@ -8,7 +8,7 @@ target_compile_definitions(tiltctl_test_support INTERFACE
   TILTCTL_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
 
 # One executable per module; tests/<module>/test_<header>.cpp mirrors include/tiltctl/<module>/.
-foreach(module core control io qp)
+foreach(module core control io qp dynamics)
   file(GLOB _srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/test_*.cpp)
   if(_srcs)
     tiltctl_add_test(tiltctl_${module}_tests ${_srcs})

@@ -5,4 +5,6 @@
 
 #include "tiltctl/control.hpp"
 #include "tiltctl/core.hpp"
+#include "tiltctl/dynamics.hpp"
 #include "tiltctl/io.hpp"
+#include "tiltctl/qp.hpp"
