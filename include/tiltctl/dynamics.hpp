@@ -3,7 +3,8 @@
 /// \file
 /// dynamics: vehicle description (rotors, tilt joints), example vehicles, tilt kinematics,
 /// rotor wrench and effectiveness, analytic wrench Jacobians, rigid-body derivatives, actuator
-/// models, hover trim, linearisation, allocation and the FRD/NED adapters (dynamics.md §2–3).
+/// models, PWM maps and tilt-actuator coupling, hover trim, linearisation, allocation and the FRD/NED
+/// adapters (dynamics.md §2–3).
 
 #include "tiltctl/dynamics/actuators.hpp"
 #include "tiltctl/dynamics/allocation.hpp"
@@ -11,9 +12,11 @@
 #include "tiltctl/dynamics/frames.hpp"
 #include "tiltctl/dynamics/hover_trim.hpp"
 #include "tiltctl/dynamics/linearize.hpp"
+#include "tiltctl/dynamics/pwm_map.hpp"
 #include "tiltctl/dynamics/rigid_body.hpp"
 #include "tiltctl/dynamics/rotor.hpp"
 #include "tiltctl/dynamics/rotor_kinematics.hpp"
+#include "tiltctl/dynamics/tilt_coupling.hpp"
 #include "tiltctl/dynamics/tilt_joint.hpp"
 #include "tiltctl/dynamics/vehicle.hpp"
 #include "tiltctl/dynamics/wrench.hpp"

@@ -1,5 +1,6 @@
 // Built with -fno-exceptions -fno-rtti: the whole API must compile and work without them.
-// Designs every controller of the library, then runs each run-time step once.
+// Designs every controller of the library, then runs each run-time step once; builds a
+// vehicle, trims, linearises and allocates.
 
 #include <cstdio>
 
@@ -87,6 +88,29 @@ int main() {
   const auto gains_text = tiltctl::io::format_matrix(lqr.value().K, "attitude LQR");
   const auto back = tiltctl::io::parse_matrix(gains_text, "K.txt", 2, 2);
   if (!back.ok() || back.value() != lqr.value().K) return 10;
+  // Dynamics: a vehicle, its hover trim and linearisation, the wrench and an allocation.
+  const auto ryll = tiltctl::make_ryll_quad();
+  if (!ryll.ok()) return 19;
+  const auto trim = tiltctl::hover_trim(ryll.value());
+  if (!trim.ok() || !trim.value().feasible) return 20;
+  const auto lin = tiltctl::linearize_hover(ryll.value(), trim.value());
+  if (!lin.ok() || lin.value().A.rows() != 12) return 21;
+  tiltctl::RotorState<double, 4> rs;
+  rs.Omega = trim.value().Omega;
+  rs.q = trim.value().q;
+  Eigen::Matrix<double, 6, 1> w;
+  if (tiltctl::rotor_wrench(ryll.value(), tiltctl::WrenchTerms{}, rs, Eigen::Vector3d::Zero().eval(),
+                            w) != tiltctl::Status::Ok)
+    return 22;
+  const auto allocator = tiltctl::make_allocator(ryll.value());
+  tiltctl::Allocation<double, 4> alloc;
+  if (!allocator.ok() || tiltctl::allocate(allocator.value(), w, alloc) != tiltctl::Status::Ok)
+    return 23;
+  const auto coupling = tiltctl::make_tilt_actuator_map(ryll.value());
+  if (!coupling.ok() || coupling.value().num_actuators != 4) return 24;
+  const auto bad_vehicle = tiltctl::make_vehicle(-1.0, Eigen::Matrix3d::Identity().eval(),
+                                                 ryll.value().rotors);
+  if (bad_vehicle.ok()) return 25;
   // A refusal travels as a value, not an exception.
   const auto bad =
       tiltctl::solve_dare(Eigen::Matrix2d::Identity(), Eigen::Vector2d::Zero(),

@@ -2,6 +2,7 @@
 
 #include <catch2/catch.hpp>
 
+#include <array>
 #include <random>
 
 #include <tiltctl/dynamics.hpp>
@@ -140,4 +141,52 @@ TEST_CASE("T8: PX4 rotor import then export is the identity", "[dynamics][T8]") 
   CHECK(back.km == Approx(p.km).epsilon(1e-15));
   p.ct = 0.0;
   CHECK_FALSE(tiltctl::rotor_from_px4(p).ok());
+}
+
+TEST_CASE("T8: rotorpy rotor_dir gives sigma = -dir; our wrench equals rotorpy's f_to_TM",
+          "[dynamics][T8]") {
+  // rotorpy's hummingbird quad-X: rotors at (±d, ±d, 0), directions (1, -1, 1, -1).
+  const double d = 0.043;
+  const std::array<Eigen::Vector3d, 4> pos{Eigen::Vector3d(d, d, 0), Eigen::Vector3d(-d, d, 0),
+                                           Eigen::Vector3d(-d, -d, 0), Eigen::Vector3d(d, -d, 0)};
+  const std::array<int, 4> dir{1, -1, 1, -1};
+  std::array<tiltctl::RotorSpec<double>, 4> rotors{};
+  for (std::size_t i = 0; i < 4; ++i) {
+    tiltctl::RotorpyRotor<double> rp;
+    rp.position = pos[i];
+    rp.rotor_dir = dir[i];
+    const auto r = tiltctl::rotor_from_rotorpy(rp);
+    REQUIRE(r.ok());
+    CHECK(r.value().sigma == -dir[i]);
+    const auto back = tiltctl::rotorpy_from_rotor(r.value());
+    CHECK(back.rotor_dir == dir[i]);
+    CHECK((back.position - pos[i]).norm() == 0.0);
+    CHECK(back.k_eta == rp.k_eta);
+    CHECK(back.k_m == rp.k_m);
+    rotors[i] = r.value();
+  }
+  const auto v = tiltctl::make_vehicle(0.5, Eigen::Matrix3d(Eigen::Matrix3d::Identity() * 1e-3),
+                                       rotors);
+  REQUIRE(v.ok());
+  tiltctl::RotorState<double, 4> s;
+  s.Omega << 1500.0, 1450.0, 1600.0, 1380.0;
+  tiltctl::WrenchTerms static_terms;
+  static_terms.gyroscopic = static_terms.spin_up = false;
+  Eigen::Matrix<double, 6, 1> w;
+  REQUIRE(tiltctl::rotor_wrench(v.value(), static_terms, s, Eigen::Vector3d::Zero(), w) ==
+          tiltctl::Status::Ok);
+  // rotorpy: T = Σ k_eta ω², M = Σ r_i × (k_eta ω² e3) + Σ rotor_dir k_m ω² e3.
+  const tiltctl::RotorpyRotor<double> rp;
+  Eigen::Vector3d M = Eigen::Vector3d::Zero();
+  double T = 0.0;
+  for (std::size_t i = 0; i < 4; ++i) {
+    const double w2 = s.Omega(static_cast<Eigen::Index>(i)) * s.Omega(static_cast<Eigen::Index>(i));
+    T += rp.k_eta * w2;
+    M += pos[i].cross(Eigen::Vector3d(0, 0, rp.k_eta * w2)) + dir[i] * rp.k_m * w2 * Eigen::Vector3d::UnitZ();
+  }
+  CHECK((w.head<3>() - M).norm() < 1e-14);
+  CHECK((w.tail<3>() - Eigen::Vector3d(0, 0, T)).norm() < 1e-12);
+  tiltctl::RotorpyRotor<double> bad;
+  bad.rotor_dir = 0;
+  CHECK_FALSE(tiltctl::rotor_from_rotorpy(bad).ok());
 }

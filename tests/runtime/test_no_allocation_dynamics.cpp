@@ -1,5 +1,5 @@
-// The run-time dynamics (kinematics, wrench, effectiveness, Jacobians, rigid body) allocate
-// nothing, in double and float.
+// The run-time dynamics (kinematics, wrench, effectiveness, Jacobians, rigid body, actuators,
+// tilt coupling, PWM maps) allocate nothing, in double and float.
 
 #include <catch2/catch.hpp>
 
@@ -39,6 +39,20 @@ TEMPLATE_TEST_CASE("dynamics run-time functions do not allocate", "[runtime][dyn
   const auto servo = tiltctl::discretize_tilt_servo(joint, S(0.02));
   REQUIRE(servo.ok());
   tiltctl::TiltServoState<S> ss;
+  auto hex_rotors = tiltctl::make_fixed_hexa<S>().value().rotors;
+  for (auto& r : hex_rotors) {  // one actuator driving all six joints
+    auto j = tiltctl::TiltJoint<S>::about(tiltctl::Vector<S, 3>::UnitX(), S(-0.5), S(0.5));
+    j.actuator = 0;
+    tiltctl::add_tilt_joint(r, j);
+  }
+  const auto hex = tiltctl::make_vehicle(S(2), tiltctl::Matrix<S, 3, 3>::Identity().eval(), hex_rotors);
+  REQUIRE(hex.ok());
+  const auto coupling = tiltctl::make_tilt_actuator_map(hex.value());
+  REQUIRE(coupling.ok());
+  tiltctl::Vector<S, 12> s_act = tiltctl::Vector<S, 12>::Zero();
+  tiltctl::Matrix<S, 6, 2> q_hex;
+  const auto pwm = tiltctl::make_pwm_map(S(0.000459), S(0.036316), S(-0.944062), S(30), S(51));
+  REQUIRE(pwm.ok());
   S Om = S(300);
   int ok = 0;
   tiltctl_test::NoAllocationScope guard;
@@ -59,10 +73,17 @@ TEMPLATE_TEST_CASE("dynamics run-time functions do not allocate", "[runtime][dyn
     ok += tiltctl::tilt_servo_step(servo.value(), ss, S(0.3)) ? 1 : 0;
     Om = tiltctl::motor_step(quad.value().rotors[0], Om, S(500), S(0.02));
     ok += tiltctl::motor_speed_rate(quad.value().rotors[0], Om, S(500)) > S(0) ? 1 : 0;
+    s_act(0) = S(0.7);
+    ok += tiltctl::clamp_tilt_actuators(coupling.value(), s_act) ? 1 : 0;
+    tiltctl::joint_angles_from_actuators(coupling.value(), s_act, q_hex);
+    tiltctl::actuators_from_joint_angles(coupling.value(), q_hex, s_act);
+    bool saturated = true;
+    const S pulse = tiltctl::pwm_command(pwm.value(), S(1.7), &saturated);
+    ok += !saturated && tiltctl::pwm_output(pwm.value(), pulse) > S(1.6) ? 1 : 0;
   }
   s.q(0, 0) = std::numeric_limits<S>::quiet_NaN();  // the refusal paths too
   tiltctl::rotor_wrench(quad.value(), tiltctl::WrenchTerms{}, s, omega, w);
   tiltctl::wrench_jacobians(quad.value(), tiltctl::WrenchTerms{}, s, omega, J);
   REQUIRE(guard.release() == 0);
-  CHECK(ok == 80);
+  CHECK(ok == 100);
 }

@@ -2,8 +2,8 @@
 
 /// \file
 /// Adapters between tiltctl's frames (body FLU, world ENU) and PX4/ArduPilot's (body FRD,
-/// world NED), and PX4's rotor parameters (dynamics.md §3). The library itself never uses
-/// FRD or NED.
+/// world NED), and PX4's and rotorpy's rotor parameters (dynamics.md §3). The library itself
+/// never uses FRD or NED.
 ///
 /// Body vectors (positions, axes, forces, torques): v_FLU = S v_FRD, S = diag(1, −1, −1), a
 /// proper rotation, so torques map like forces. World vectors: v_ENU = P v_NED,
@@ -123,6 +123,52 @@ Px4Rotor<Scalar> px4_from_rotor(const RotorSpec<Scalar>& rotor) noexcept {
   p.ct = rotor.coefficients.k_f;
   p.km = static_cast<Scalar>(rotor.sigma) * rotor.kappa();
   return p;
+}
+
+/// One rotor as rotorpy describes it (`rotor_pos`, `rotor_directions`, `k_eta`, `k_m`), body
+/// FLU, thrust along body z. rotorpy applies `rotor_dir · k_m ω² e3` to the body, the torque a
+/// rotor spinning with σ = −rotor_dir exerts (dynamics.md §3): rotor_dir = −σ.
+template <class Scalar = double>
+struct RotorpyRotor {
+  Vector<Scalar, 3> position = Vector<Scalar, 3>::Zero();  ///< rotor_pos [m], FLU, from the CG
+  int rotor_dir = 1;                ///< rotor_directions entry, ±1 (= −σ)
+  Scalar k_eta = Scalar(5.57e-6);   ///< [N s^2] thrust = k_eta ω²
+  Scalar k_m = Scalar(1.36e-7);     ///< [N m s^2] yaw torque = k_m ω²
+};
+
+/// A rotor from rotorpy parameters: σ = −rotor_dir, k_f = k_eta, k_m = k_m, axis body z.
+/// The remaining coefficients (inertia, limits, time constants) come from `coefficients`.
+template <class Scalar>
+Result<RotorSpec<Scalar>> rotor_from_rotorpy(const RotorpyRotor<Scalar>& rp,
+                                             RotorCoefficients<Scalar> coefficients = {}) {
+  if ((rp.rotor_dir != 1 && rp.rotor_dir != -1) ||
+      !std::isfinite(static_cast<double>(rp.k_eta)) || !(rp.k_eta > Scalar(0)) ||
+      !std::isfinite(static_cast<double>(rp.k_m)) || rp.k_m < Scalar(0)) {
+    return Result<RotorSpec<Scalar>>::failure(
+        Status::InvalidArgument,
+        detail::format("rotor_from_rotorpy: rotor_dir = %d must be +1 or -1, k_eta = %g > 0 "
+                       "and k_m = %g >= 0",
+                       rp.rotor_dir, static_cast<double>(rp.k_eta), static_cast<double>(rp.k_m)));
+  }
+  coefficients.k_f = rp.k_eta;
+  coefficients.k_m = rp.k_m;
+  auto r = rotor_from_axis(rp.position, Vector<Scalar, 3>::UnitZ().eval(), -rp.rotor_dir,
+                           coefficients);
+  if (!r.ok()) return detail::relabel_failure<RotorSpec<Scalar>>(r, "rotor_from_axis",
+                                                                  "rotor_from_rotorpy");
+  return r;
+}
+
+/// The rotorpy parameters of a rotor (the inverse of `rotor_from_rotorpy`; rotorpy has no
+/// tilted axes, so a rotor whose zero-tilt axis is not body z is exported with its axis lost).
+template <class Scalar>
+RotorpyRotor<Scalar> rotorpy_from_rotor(const RotorSpec<Scalar>& rotor) noexcept {
+  RotorpyRotor<Scalar> rp;
+  rp.position = rotor.position;
+  rp.rotor_dir = -rotor.sigma;
+  rp.k_eta = rotor.coefficients.k_f;
+  rp.k_m = rotor.coefficients.k_m;
+  return rp;
 }
 
 }  // namespace tiltctl

@@ -1,0 +1,110 @@
+// The five example vehicles of DESIGN.md, and the thesis bi-copter reduced to the test bench's
+// Frame P (thesis eqs 5.35, 5.36; dynamics.md §2.11, test T5).
+
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <string>
+
+#include <tiltctl/dynamics.hpp>
+
+namespace {
+
+bool example_test_contains(const char* haystack, const char* needle) {
+  return std::string(haystack).find(needle) != std::string::npos;
+}
+
+}  // namespace
+
+TEST_CASE("the five vehicles of DESIGN.md build and have the documented structure", "[dynamics]") {
+  const auto bi = tiltctl::make_thesis_bicopter();
+  REQUIRE(bi.ok());
+  CHECK(bi.value().num_tilt_joints() == 2);
+  CHECK(bi.value().rotors[0].sigma == 1);
+  CHECK(bi.value().rotors[1].sigma == -1);
+  CHECK(bi.value().rotors[0].joints[0].q_min == 0.0);
+  CHECK(bi.value().rotors[0].joints[0].q_max == Approx(35.0 * 3.141592653589793 / 180.0));
+  CHECK(bi.value().rotors[0].joints[0].servo.kind == tiltctl::ServoKind::SecondOrder);
+  CHECK(bi.value().rotors[0].position.y() == Approx(0.25));
+
+  const auto ryll = tiltctl::make_ryll_quad();
+  REQUIRE(ryll.ok());
+  CHECK(ryll.value().num_tilt_joints() == 4);
+  CHECK(ryll.value().rotors[1].position.isApprox(Eigen::Vector3d(0, 0.25, 0), 1e-12));
+
+  const auto dual = tiltctl::make_dual_axis_quad();
+  REQUIRE(dual.ok());
+  CHECK(dual.value().num_tilt_joints() == 8);
+
+  const auto tri = tiltctl::make_tail_tilt_tricopter();
+  REQUIRE(tri.ok());
+  CHECK(tri.value().num_tilt_joints() == 1);
+  CHECK(tri.value().rotors[1].num_joints == 1);
+  CHECK(tri.value().rotors[1].position.isApprox(Eigen::Vector3d(-0.25, 0, 0), 1e-12));
+
+  const auto hexa = tiltctl::make_fixed_hexa();
+  REQUIRE(hexa.ok());
+  CHECK(hexa.value().num_tilt_joints() == 0);
+  int sigma_sum = 0;
+  for (const auto& r : hexa.value().rotors) sigma_sum += r.sigma;
+  CHECK(sigma_sum == 0);
+
+  tiltctl::ExampleVehicleParams<double> p;
+  p.mass = -1.0;
+  const auto bad = tiltctl::make_fixed_hexa(p);
+  CHECK_FALSE(bad.ok());
+  CHECK(example_test_contains(bad.message(), "make_fixed_hexa: mass = -1"));
+}
+
+TEST_CASE("T5: the bi-copter in Frame P reproduces thesis eqs 5.35 and 5.36 with the errata "
+          "mapping",
+          "[dynamics][T5]") {
+  // dynamics.md §2.11: with the ch. III model, a right-handed Frame P reproduces both equations
+  // only if x_P = +z_B (up), y_P = −y_B, z_P = x_B, and the thesis α is minus our joint angle.
+  const auto v = tiltctl::make_thesis_bicopter();
+  REQUIRE(v.ok());
+  const double L = v.value().rotors[0].position.norm();
+  Eigen::Matrix3d R_PB;
+  R_PB << 0, 0, 1,  //
+      0, -1, 0,     //
+      1, 0, 0;
+  REQUIRE(R_PB.determinant() == Approx(1.0));
+  tiltctl::WrenchTerms thrust_only;  // the thesis neglects the fan torque and gyroscopic terms
+  thrust_only.drag_torque = thrust_only.gyroscopic = thrust_only.spin_up = false;
+
+  double err_errata = 0.0, err_literal_down = 0.0, err_same_sign = 0.0;
+  for (int k = 0; k < 200; ++k) {
+    const double q1 = -0.6 + 1.2 * ((k * 37) % 200) / 199.0;
+    const double q2 = -0.6 + 1.2 * ((k * 91 + 13) % 200) / 199.0;
+    const double f1 = 1.0 + 0.01 * k, f2 = 3.0 - 0.007 * k;
+    Eigen::Matrix<double, 2, 2> q = Eigen::Matrix<double, 2, 2>::Zero();
+    q(0, 0) = q1;
+    q(1, 0) = q2;
+    Eigen::Matrix<double, 6, 2> B;
+    tiltctl::effectiveness(v.value(), q, B, thrust_only);
+    const Eigen::Matrix<double, 6, 1> w = B * Eigen::Vector2d(f1, f2);
+    const Eigen::Vector3d M_P = R_PB * w.head<3>(), F_P = R_PB * w.tail<3>();
+
+    auto thesis = [&](double a1, double a2) {  // eqs 5.35 (F) and 5.36 (M), L1 = L2 = L
+      Eigen::Matrix<double, 6, 1> t;
+      t << 0.0, 0.0, f1 * std::cos(a1) * L - f2 * std::cos(a2) * L,  //
+          f1 * std::cos(a1) + f2 * std::cos(a2), f1 * std::sin(a1) - f2 * std::sin(a2), 0.0;
+      return t;
+    };
+    Eigen::Matrix<double, 6, 1> ours;
+    ours << M_P, F_P;
+    err_errata = std::max(err_errata, (ours - thesis(-q1, -q2)).cwiseAbs().maxCoeff());
+    err_same_sign = std::max(err_same_sign, (ours - thesis(q1, q2)).cwiseAbs().maxCoeff());
+    // "x_P points down" taken literally: x_P = −z_B (and y_P = y_B for a right-handed P).
+    Eigen::Matrix3d R_down;
+    R_down << 0, 0, -1,  //
+        0, 1, 0,         //
+        1, 0, 0;
+    Eigen::Matrix<double, 6, 1> down;
+    down << R_down * w.head<3>(), R_down * w.tail<3>();
+    err_literal_down = std::max(err_literal_down, (down - thesis(q1, q2)).cwiseAbs().maxCoeff());
+  }
+  CHECK(err_errata < 1e-14);
+  CHECK(err_same_sign > 0.1);
+  CHECK(err_literal_down > 1.0);
+}
