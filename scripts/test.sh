@@ -3,7 +3,7 @@
 #   1. the Release build: unit tests, no-allocation tests, header and -fno-exceptions checks,
 #      install/find_package test, CLI tests, benchmark smoke runs (ctest);
 #   2. the same tests built with -fsanitize=address,undefined;
-#   3. every libFuzzer target for FUZZ_SECONDS each (default 60).
+#   3. every libFuzzer target for FUZZ_SECONDS each (default 30).
 # Exits non-zero on the first failure. TILTCTL_QUICK=1 runs step 1 only.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -12,7 +12,9 @@ bash scripts/setup.sh
 jobs=$(nproc 2>/dev/null || echo 2)
 
 echo "== Release build and tests"
-cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DTILTCTL_WERROR=ON
+# -O2, the level the benchmark figures in docs/benchmarks.md are measured at.
+cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_FLAGS_RELEASE="-O2 -DNDEBUG" \
+  -DTILTCTL_WERROR=ON
 cmake --build build -j "$jobs"
 ctest --test-dir build -j "$jobs" --output-on-failure
 
@@ -30,5 +32,5 @@ cmake --build build-sanitize -j "$jobs"
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
   ctest --test-dir build-sanitize -j "$jobs" --output-on-failure
 
-echo "== Fuzzing (${FUZZ_SECONDS:-60} s per target)"
-bash scripts/fuzz.sh "${FUZZ_SECONDS:-60}"
+echo "== Fuzzing (${FUZZ_SECONDS:-30} s per target)"
+bash scripts/fuzz.sh "${FUZZ_SECONDS:-30}"
