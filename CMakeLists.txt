@@ -36,6 +36,20 @@ target_include_directories(tiltctl INTERFACE
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 
+# Vehicle files (include/tiltctl/io/vehicle_file.hpp) need toml++; they get their own target so
+# that tiltctl::tiltctl stays Eigen-only. Debian: libtomlplusplus-dev.
+find_package(tomlplusplus 3 QUIET)
+if(tomlplusplus_FOUND)
+  set(TILTCTL_HAS_VEHICLE_IO ON)
+  add_library(tiltctl_vehicle_io INTERFACE)
+  add_library(tiltctl::vehicle_io ALIAS tiltctl_vehicle_io)
+  set_target_properties(tiltctl_vehicle_io PROPERTIES EXPORT_NAME vehicle_io)
+  target_link_libraries(tiltctl_vehicle_io INTERFACE tiltctl tomlplusplus::tomlplusplus)
+else()
+  set(TILTCTL_HAS_VEHICLE_IO OFF)
+  message(STATUS "tiltctl: toml++ not found; no tiltctl::vehicle_io (vehicle files)")
+endif()
+
 if(TILTCTL_BUILD_TESTS OR TILTCTL_BUILD_EXAMPLES OR TILTCTL_BUILD_BENCHMARKS
    OR TILTCTL_BUILD_FUZZERS)
   include(tiltctlHelpers)
@@ -59,6 +73,9 @@ if(TILTCTL_INSTALL)
   set(TILTCTL_CONFIG_DIR ${CMAKE_INSTALL_DATADIR}/cmake/tiltctl)  # header-only: arch-independent
   install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
   install(TARGETS tiltctl EXPORT tiltctlTargets)
+  if(TILTCTL_HAS_VEHICLE_IO)
+    install(TARGETS tiltctl_vehicle_io EXPORT tiltctlTargets)
+  endif()
   install(EXPORT tiltctlTargets NAMESPACE tiltctl:: DESTINATION ${TILTCTL_CONFIG_DIR})
   configure_package_config_file(cmake/tiltctlConfig.cmake.in
     ${PROJECT_BINARY_DIR}/tiltctlConfig.cmake INSTALL_DESTINATION ${TILTCTL_CONFIG_DIR})

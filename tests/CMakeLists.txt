@@ -8,12 +8,18 @@ target_compile_definitions(tiltctl_test_support INTERFACE
   TILTCTL_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
 
 # One executable per module; tests/<module>/test_<header>.cpp mirrors include/tiltctl/<module>/.
-foreach(module core control io qp dynamics)
+foreach(module core control io qp dynamics mpc sim)
   file(GLOB _srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/test_*.cpp)
+  if(NOT TARGET tiltctl::vehicle_io)  # vehicle files need toml++
+    list(FILTER _srcs EXCLUDE REGEX "/test_vehicle_file\\.cpp$")
+  endif()
   if(_srcs)
     tiltctl_add_test(tiltctl_${module}_tests ${_srcs})
   endif()
 endforeach()
+if(TARGET tiltctl_io_tests AND TARGET tiltctl::vehicle_io)
+  target_link_libraries(tiltctl_io_tests PRIVATE tiltctl::vehicle_io)
+endif()
 
 # Run-time steps may not allocate: Eigen's malloc check plus a global operator-new counter.
 # Built without NDEBUG so that EIGEN_RUNTIME_NO_MALLOC's assertion is live.
@@ -25,6 +31,10 @@ target_compile_options(tiltctl_runtime_tests PRIVATE -UNDEBUG)
 # Every public header compiles on its own.
 file(GLOB_RECURSE _public_headers CONFIGURE_DEPENDS RELATIVE ${PROJECT_SOURCE_DIR}/include
      ${PROJECT_SOURCE_DIR}/include/tiltctl/*.hpp)
+# The toml++ headers of tiltctl::vehicle_io are checked on their own, against that target.
+set(_toml_headers ${_public_headers})
+list(FILTER _toml_headers INCLUDE REGEX "^tiltctl/io/(vehicle_file|detail/toml_reader)\\.hpp$")
+list(FILTER _public_headers EXCLUDE REGEX "^tiltctl/io/(vehicle_file|detail/toml_reader)\\.hpp$")
 set(_header_tus)
 foreach(h IN LISTS _public_headers)
   string(MAKE_C_IDENTIFIER "${h}" _id)
@@ -35,6 +45,18 @@ endforeach()
 add_library(tiltctl_header_check OBJECT ${_header_tus})
 target_link_libraries(tiltctl_header_check PRIVATE tiltctl::tiltctl)
 tiltctl_set_warnings(tiltctl_header_check)
+if(TARGET tiltctl::vehicle_io)
+  set(_toml_tus)
+  foreach(h IN LISTS _toml_headers)
+    string(MAKE_C_IDENTIFIER "${h}" _id)
+    set(_tu ${CMAKE_CURRENT_BINARY_DIR}/header_check/${_id}.cpp)
+    file(CONFIGURE OUTPUT ${_tu} CONTENT "#include <${h}>\n#include <${h}>  // include guard\n")
+    list(APPEND _toml_tus ${_tu})
+  endforeach()
+  add_library(tiltctl_header_check_vehicle_io OBJECT ${_toml_tus})
+  target_link_libraries(tiltctl_header_check_vehicle_io PRIVATE tiltctl::vehicle_io)
+  tiltctl_set_warnings(tiltctl_header_check_vehicle_io)
+endif()
 
 # A program using the whole API, built with -fno-exceptions -fno-rtti, and run.
 add_executable(tiltctl_no_exceptions compile/no_exceptions.cpp)

@@ -1,7 +1,12 @@
 # The `tiltctl` command-line tool: subcommands in cmd_*.cpp, registered in main.cpp.
 find_package(CLI11 CONFIG REQUIRED)
+if(NOT TARGET tiltctl::vehicle_io)
+  message(FATAL_ERROR "the tiltctl tool needs toml++ for vehicle files (tiltctl::vehicle_io; "
+                      "Debian: libtomlplusplus-dev)")
+endif()
 
-tiltctl_add_example(tiltctl_cli main.cpp cmd_qp.cpp LIBS CLI11::CLI11)
+tiltctl_add_example(tiltctl_cli main.cpp cmd_qp.cpp cmd_vehicle.cpp
+                    LIBS CLI11::CLI11 tiltctl::vehicle_io)
 set_target_properties(tiltctl_cli PROPERTIES OUTPUT_NAME tiltctl)
 
 if(TILTCTL_INSTALL)
@@ -13,4 +18,7 @@ if(TILTCTL_BUILD_TESTS)
   add_test(NAME cli:qp
     COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/../../tests/cli/test_cli_qp.sh $<TARGET_FILE:tiltctl_cli>
             ${CMAKE_CURRENT_SOURCE_DIR}/../../tests/cli/data)
+  add_test(NAME cli:vehicle
+    COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/../../tests/cli/test_cli_vehicle.sh
+            $<TARGET_FILE:tiltctl_cli> ${CMAKE_CURRENT_SOURCE_DIR}/../../tests/data/vehicles)
 endif()

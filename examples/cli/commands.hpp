@@ -19,4 +19,8 @@ using Runner = std::function<int()>;
 /// `tiltctl qp FILE.qp [--json]`: solves one QP file (cmd_qp.cpp).
 void add_qp_command(CLI::App& app, Runner& run);
 
+/// `tiltctl vehicle FILE.toml [--json] [--tilt q1,...] [--frame flu|frd] [--plot out.png]`:
+/// effectiveness, rank and hover trim of a vehicle file (cmd_vehicle.cpp).
+void add_vehicle_command(CLI::App& app, Runner& run);
+
 }  // namespace tiltctl_cli

@@ -16,6 +16,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   tiltctl_cli::Runner run;
   tiltctl_cli::add_qp_command(app, run);
+  tiltctl_cli::add_vehicle_command(app, run);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -1,0 +1,450 @@
+// `tiltctl vehicle FILE.toml [--json] [--tilt q1,q2,...] [--frame flu|frd] [--plot out.png]`:
+// reads a vehicle file (API.md, docs/dynamics.md "Vehicle files"), and prints the effectiveness
+// matrix at the given tilt, its rank and the hover trim:
+//   {"rotors": n, "wrench_order": ["Mx","My","Mz","Fx","Fy","Fz"], "effectiveness": [6 rows],
+//    "rank": r, "hover": {"feasible": b, "thrust": [...], "tilt": [...], "roll": φ, "pitch": θ}}
+// Exit 0 when the vehicle can hover within its limits, 1 when it cannot (or the plot failed),
+// 2 on bad input (one line naming the file, line and key, or the option).
+
+#include <algorithm>
+#include <array>
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <memory>
+#include <string>
+#include <string_view>
+#include <type_traits>
+#include <vector>
+
+#include <unistd.h>
+
+#include <Eigen/SVD>
+
+#include <tiltctl/dynamics/frames.hpp>
+#include <tiltctl/dynamics/hover_trim.hpp>
+#include <tiltctl/dynamics/rotor_kinematics.hpp>
+#include <tiltctl/dynamics/wrench.hpp>
+#include <tiltctl/dynamics/wrench_jacobians.hpp>
+#include <tiltctl/io/detail/text_reader.hpp>
+#include <tiltctl/io/vehicle_file.hpp>
+
+#include "commands.hpp"
+
+namespace tiltctl_cli {
+namespace {
+
+/// Largest rotor count the tool instantiates (each count is a separate Vehicle<double, Nr>).
+constexpr int kMaxRotors = 8;
+
+struct VehicleOptions {
+  std::string file;
+  bool json = false;
+  std::string tilt;          // "q1,q2,..." [rad], one per tilt joint in file order
+  bool tilt_given = false;
+  std::string frame = "flu";
+  std::string plot;          // PNG path, empty: no plot
+};
+
+/// %.17g, or null for a non-finite value (JSON has no inf/nan).
+std::string vehicle_json_number(double v) {
+  if (!std::isfinite(v)) return "null";
+  if (v == 0.0) return "0";  // no "-0" from sign flips (FRD rows)
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  return buf;
+}
+
+/// The tilt angles of --tilt (or 0 clamped into each joint's limits), as an Nr×2 matrix.
+/// Returns "" or the one-line error.
+template <int Nr>
+std::string tilt_matrix(const tiltctl::Vehicle<double, Nr>& v, const VehicleOptions& opt,
+                        tiltctl::Matrix<double, Nr, 2>& q) {
+  q.setZero();
+  std::vector<double> values;
+  if (opt.tilt_given) {
+    std::string_view rest = opt.tilt;
+    std::size_t k = 0;
+    while (true) {
+      const std::size_t comma = rest.find(',');
+      std::string_view item = rest.substr(0, comma);
+      while (!item.empty() && item.front() == ' ') item.remove_prefix(1);
+      while (!item.empty() && item.back() == ' ') item.remove_suffix(1);
+      ++k;
+      double x = 0.0;
+      if (tiltctl::io::detail::parse_number(item, x) != tiltctl::io::detail::NumberStatus::Ok ||
+          !std::isfinite(x)) {
+        return opt.file + ": --tilt: entry " + std::to_string(k) + " " +
+               tiltctl::io::detail::quote(item) + " is not a finite number [rad]";
+      }
+      values.push_back(x);
+      if (comma == std::string_view::npos) break;
+      rest.remove_prefix(comma + 1);
+    }
+    if (static_cast<int>(values.size()) != v.num_tilt_joints()) {
+      return opt.file + ": --tilt: expected " + std::to_string(v.num_tilt_joints()) +
+             " values (one per [[rotor.tilt]], in file order), found " +
+             std::to_string(values.size());
+    }
+  }
+  std::size_t k = 0;
+  for (int i = 0; i < Nr; ++i) {
+    const auto& r = v.rotors[static_cast<std::size_t>(i)];
+    for (int j = 0; j < r.num_joints; ++j) {
+      const auto& t = r.joints[static_cast<std::size_t>(j)];
+      if (!opt.tilt_given) {
+        q(i, j) = std::min(std::max(0.0, t.q_min), t.q_max);
+        continue;
+      }
+      const double x = values[k++];
+      if (x < t.q_min || x > t.q_max) {
+        return tiltctl::detail::format(
+            "%s: key \"rotor[%d].tilt[%d]\": --tilt entry %zu = %g rad is outside [min, max] = "
+            "[%g, %g]",
+            opt.file.c_str(), i + 1, j + 1, k, x, t.q_min, t.q_max);
+      }
+      q(i, j) = x;
+    }
+  }
+  return {};
+}
+
+/// `s` in single quotes for /bin/sh.
+std::string shell_quote(const std::string& s) {
+  std::string out = "'";
+  for (const char c : s) {
+    if (c == '\'') {
+      out += "'\\''";
+    } else {
+      out += c;
+    }
+  }
+  return out + "'";
+}
+
+/// `s` as a gnuplot single-quoted string ('' stands for ').
+std::string gnuplot_quote(const std::string& s) {
+  std::string out = "'";
+  for (const char c : s) {
+    out += c;
+    if (c == '\'') out += '\'';
+  }
+  return out + "'";
+}
+
+/// The gnuplot script of the top and side views (body FLU, whatever --frame says).
+template <int Nr>
+std::string plot_script(const tiltctl::Vehicle<double, Nr>& v,
+                        const tiltctl::Matrix<double, Nr, 2>& q, const std::string& title,
+                        const std::string& terminal, const std::string& out) {
+  using V3 = tiltctl::Vector<double, 3>;
+  std::array<tiltctl::RotorKinematics<double>, static_cast<std::size_t>(Nr)> k{};
+  double reach = 0.0;
+  for (int i = 0; i < Nr; ++i) {
+    const auto& r = v.rotors[static_cast<std::size_t>(i)];
+    tiltctl::rotor_kinematics(r, q(i, 0), q(i, 1), k[static_cast<std::size_t>(i)]);
+    reach = std::max(reach, k[static_cast<std::size_t>(i)].d.norm());
+    reach = std::max(reach, r.position.norm());
+  }
+  if (!(reach > 0.0)) reach = 0.25;
+  const double disc = 0.3 * reach, arrow = 0.6 * reach, lim = 1.45 * reach;
+  std::string s;
+  auto add = [&s](const char* fmt, auto... args) {
+    s += tiltctl::detail::format(fmt, args...);
+    s += '\n';
+  };
+  auto line = [&s](const char* text) {
+    s += text;
+    s += '\n';
+  };
+  s += "set terminal " + terminal + " size 800,400 font ',9' noenhanced\n";
+  s += "set output " + gnuplot_quote(out) + "\n";
+  s += "set multiplot layout 1,2 title " + gnuplot_quote(title) + "\n";
+  line("set size ratio -1");
+  line("set grid");
+  add("set xrange [%.6g:%.6g]", -lim, lim);
+  add("set yrange [%.6g:%.6g]", -lim, lim);
+  for (int view = 0; view < 2; ++view) {
+    const bool top = view == 0;
+    // Top view (from above): x right, y up. Side view (from the right, -y): x right, z up.
+    auto px = [](const V3& p) { return p.x(); };
+    auto py = [top](const V3& p) { return top ? p.y() : p.z(); };
+    add("set title '%s'", top ? "top view (from above)" : "side view (from the right)");
+    line("set xlabel 'x forward [m]'");
+    add("set ylabel '%s'", top ? "y left [m]" : "z up [m]");
+    line(top ? "unset key" : "set key top right opaque box");
+    int obj = 1;
+    for (int i = 0; i < Nr; ++i) {
+      const auto& r = v.rotors[static_cast<std::size_t>(i)];
+      const auto& ki = k[static_cast<std::size_t>(i)];
+      // Seen from above, the spin is CCW when the spin vector sigma a points up.
+      const bool ccw = r.sigma * ki.a.z() >= 0.0;
+      const char* colour = ccw ? "#1a9850" : "#d73027";
+      add("set arrow from 0,0 to %.6g,%.6g nohead lc rgb '#888888' lw 3", px(r.position),
+          py(r.position));
+      if ((ki.d - r.position).norm() > 1e-9) {
+        add("set arrow from %.6g,%.6g to %.6g,%.6g nohead lc rgb '#888888' lw 2", px(r.position),
+            py(r.position), px(ki.d), py(ki.d));
+      }
+      if (top) {
+        add("set object %d circle at %.6g,%.6g size %.6g fc rgb '%s' fs transparent solid 0.25 "
+            "border lc rgb '%s'",
+            obj++, px(ki.d), py(ki.d), disc, colour, colour);
+      } else {
+        // The disc edge-on: a segment through the rotor, perpendicular to the thrust axis.
+        double ux = ki.a.z(), uz = -ki.a.x();
+        const double n = std::hypot(ux, uz);
+        if (n > 1e-9) {
+          ux /= n;
+          uz /= n;
+        } else {
+          ux = 1.0;
+          uz = 0.0;
+        }
+        add("set arrow from %.6g,%.6g to %.6g,%.6g nohead lc rgb '%s' lw 4", ki.d.x() - disc * ux,
+            ki.d.z() - disc * uz, ki.d.x() + disc * ux, ki.d.z() + disc * uz, colour);
+      }
+      const double ax = arrow * px(ki.a), ay = arrow * py(ki.a);
+      if (std::hypot(ax, ay) > 1e-3 * reach) {
+        add("set arrow from %.6g,%.6g to %.6g,%.6g head filled size screen 0.015,20 lc rgb "
+            "'#2166ac' lw 2",
+            px(ki.d), py(ki.d), px(ki.d) + ax, py(ki.d) + ay);
+      }
+      if (top) {
+        add("set label '%d %s' at %.6g,%.6g center front tc rgb '%s'", i + 1, ccw ? "CCW" : "CW",
+            px(ki.d), py(ki.d) - 1.35 * disc, colour);
+      } else {
+        add("set label '%d' at %.6g,%.6g center front", i + 1, px(ki.d), py(ki.d) - 0.35 * disc);
+      }
+    }
+    line("set label 'CG' at 0,0 point pt 7 ps 1.2 lc rgb 'black' offset 0.8,0.8 front");
+    line("plot NaN w l lw 4 lc rgb '#1a9850' title 'CCW seen from above', "
+        "NaN w l lw 4 lc rgb '#d73027' title 'CW', NaN w l lw 2 lc rgb '#2166ac' title 'thrust "
+        "axis'");
+    line("unset object");
+    line("unset arrow");
+    line("unset label");
+  }
+  line("unset multiplot");
+  return s;
+}
+
+/// Writes the script to a temporary file and runs gnuplot on it ("" or the error).
+std::string run_gnuplot(const std::string& script_png, const std::string& script_png_fallback,
+                        const std::string& out) {
+  if (std::system("command -v gnuplot >/dev/null 2>&1") != 0) {
+    return "--plot: gnuplot not found on PATH; install it (Debian: gnuplot-nox) or omit --plot";
+  }
+  const char* tmpdir = std::getenv("TMPDIR");
+  std::string path = std::string(tmpdir != nullptr && *tmpdir != '\0' ? tmpdir : "/tmp") +
+                     "/tiltctl_plot_XXXXXX";
+  const int fd = ::mkstemp(&path[0]);
+  if (fd < 0) return std::string("--plot: cannot create a temporary file (") + std::strerror(errno) + ")";
+  ::close(fd);
+  std::string last_error;
+  for (const std::string* script : {&script_png, &script_png_fallback}) {
+    std::FILE* f = std::fopen(path.c_str(), "wb");
+    if (f == nullptr) {
+      last_error = "--plot: cannot write " + path;
+      break;
+    }
+    std::fputs(script->c_str(), f);
+    std::fclose(f);
+    std::remove(out.c_str());
+    const std::string cmd = "gnuplot " + shell_quote(path) + " 2>&1";
+    std::FILE* p = ::popen(cmd.c_str(), "r");
+    if (p == nullptr) {
+      last_error = "--plot: cannot run gnuplot";
+      break;
+    }
+    std::string output;
+    char buf[512];
+    while (std::fgets(buf, sizeof buf, p) != nullptr) output += buf;
+    const int rc = ::pclose(p);
+    std::FILE* png = std::fopen(out.c_str(), "rb");
+    long size = 0;
+    if (png != nullptr) {
+      std::fseek(png, 0, SEEK_END);
+      size = std::ftell(png);
+      std::fclose(png);
+    }
+    if (rc == 0 && size > 0) {
+      last_error.clear();
+      break;
+    }
+    const std::size_t nl = output.find_first_of("\r\n");
+    last_error = "--plot: gnuplot failed to write " + out + " (" +
+                 (output.empty() ? std::string("no output") : output.substr(0, nl)) + ")";
+  }
+  std::remove(path.c_str());
+  return last_error;
+}
+
+template <int Nr>
+int report_vehicle(const tiltctl::Vehicle<double, Nr>& v, const std::string& name,
+                   const VehicleOptions& opt) {
+  tiltctl::Matrix<double, Nr, 2> q;
+  const std::string tilt_error = tilt_matrix(v, opt, q);
+  if (!tilt_error.empty()) {
+    std::fprintf(stderr, "tiltctl vehicle: %s\n", tilt_error.c_str());
+    return kExitBadInput;
+  }
+  const bool frd = opt.frame == "frd";
+  tiltctl::Matrix<double, 6, Nr> B;
+  tiltctl::effectiveness(v, q, B);
+  // "rank": how many wrench directions thrust and tilt can command together, i.e. the rank of
+  // the actuation matrix [dw/df, dw/dq (present joints)] at the given tilt with f = m g / Nr
+  // each (dynamics.md T6: Ryll quad 6, bi-copter 4); for fixed rotors it is the rank of B.
+  // The tolerance is relative to the largest singular value.
+  tiltctl::RotorState<double, Nr> state;
+  state.q = q;
+  for (int i = 0; i < Nr; ++i) {
+    state.Omega(i) = tiltctl::rotor_speed_for_thrust(v.rotors[static_cast<std::size_t>(i)],
+                                                     v.mass * v.gravity / Nr);
+  }
+  tiltctl::WrenchJacobians<double, Nr> jac;
+  tiltctl::wrench_jacobians(v, tiltctl::WrenchTerms::static_only(), state,
+                            tiltctl::Vector<double, 3>::Zero().eval(), jac);
+  Eigen::MatrixXd actuation(6, Nr + v.num_tilt_joints());
+  actuation.leftCols(Nr) = B;
+  Eigen::Index col = Nr;
+  for (int i = 0; i < Nr; ++i) {
+    for (int j = 0; j < v.rotors[static_cast<std::size_t>(i)].num_joints; ++j) {
+      actuation.col(col++) = jac.J_w_q.col(2 * i + j);
+    }
+  }
+  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(actuation);
+  const auto& sv = svd.singularValues();
+  int rank = 0;
+  for (Eigen::Index i = 0; i < sv.size(); ++i) rank += sv(i) > 1e-9 * sv(0) ? 1 : 0;
+  if (frd) B = tiltctl::wrench_frd_from_flu(B);
+  const auto trim = tiltctl::hover_trim(v);
+  const bool found = trim.ok();
+  const bool feasible = found && trim.value().feasible;
+  // FRD shares x with FLU: roll is the same angle, pitch changes sign (nose up is positive).
+  const double roll = found ? trim.value().roll : std::nan("");
+  const double pitch = found ? (frd ? -trim.value().pitch : trim.value().pitch) : std::nan("");
+  std::vector<double> hover_tilt;
+  for (int i = 0; found && i < Nr; ++i) {
+    for (int j = 0; j < v.rotors[static_cast<std::size_t>(i)].num_joints; ++j) {
+      hover_tilt.push_back(trim.value().q(i, j));
+    }
+  }
+  static const char* const rows[6] = {"Mx", "My", "Mz", "Fx", "Fy", "Fz"};
+  if (opt.json) {
+    std::string out = "{\"rotors\": " + std::to_string(Nr) +
+                      ", \"wrench_order\": [\"Mx\", \"My\", \"Mz\", \"Fx\", \"Fy\", \"Fz\"], "
+                      "\"effectiveness\": [";
+    for (int r = 0; r < 6; ++r) {
+      out += r > 0 ? ", [" : "[";
+      for (int c = 0; c < Nr; ++c) out += (c > 0 ? ", " : "") + vehicle_json_number(B(r, c));
+      out += "]";
+    }
+    out += "], \"rank\": " + std::to_string(rank) + ", \"hover\": {\"feasible\": ";
+    out += feasible ? "true" : "false";
+    out += ", \"thrust\": [";
+    for (int i = 0; found && i < Nr; ++i) {
+      out += (i > 0 ? ", " : "") + vehicle_json_number(trim.value().f(i));
+    }
+    out += "], \"tilt\": [";
+    for (std::size_t i = 0; i < hover_tilt.size(); ++i) {
+      out += (i > 0 ? ", " : "") + vehicle_json_number(hover_tilt[i]);
+    }
+    out += "], \"roll\": " + vehicle_json_number(roll) + ", \"pitch\": " +
+           vehicle_json_number(pitch) + "}}\n";
+    std::fputs(out.c_str(), stdout);
+  } else {
+    std::printf("vehicle:   %s (%s), %d rotors, %d tilt joints, mass %g kg, output frame %s\n",
+                name.c_str(), opt.file.c_str(), Nr, v.num_tilt_joints(), v.mass,
+                opt.frame.c_str());
+    std::printf("tilt:     ");
+    for (int i = 0; i < Nr; ++i) {
+      for (int j = 0; j < v.rotors[static_cast<std::size_t>(i)].num_joints; ++j) {
+        std::printf(" %.6g", q(i, j));
+      }
+    }
+    std::printf("%s\n", v.num_tilt_joints() > 0 ? " rad" : " (no tilt joints)");
+    std::printf("effectiveness (wrench per newton of thrust; moments in N m/N):\n");
+    for (int r = 0; r < 6; ++r) {
+      std::printf("  %s", rows[r]);
+      for (int c = 0; c < Nr; ++c) std::printf(" %12.6f", B(r, c) == 0.0 ? 0.0 : B(r, c));
+      std::printf("\n");
+    }
+    std::printf("rank:      %d of 6 (thrust and tilt together)\n", rank);
+    if (!found) {
+      std::printf("hover:     no equilibrium (%s)\n", trim.message());
+    } else {
+      const auto& t = trim.value();
+      std::printf("hover:     %s, roll %.6g deg, pitch %.6g deg%s\n",
+                  feasible ? "feasible" : "outside the limits", roll * 180.0 / tiltctl::detail::pi<double>(),
+                  pitch * 180.0 / tiltctl::detail::pi<double>(), t.level ? " (level)" : "");
+      if (!feasible) std::printf("           %s\n", t.limits_note.c_str());
+      std::printf("  thrust:  ");
+      for (int i = 0; i < Nr; ++i) std::printf(" %.6g", t.f(i));
+      std::printf(" N\n");
+      if (!hover_tilt.empty()) {
+        std::printf("  tilt:    ");
+        for (const double x : hover_tilt) std::printf(" %.6g", x);
+        std::printf(" rad\n");
+      }
+    }
+  }
+  if (!opt.plot.empty()) {
+    const std::string title = name + " (body FLU)";
+    const std::string err =
+        run_gnuplot(plot_script(v, q, title, "pngcairo", opt.plot),
+                    plot_script(v, q, title, "png", opt.plot), opt.plot);
+    if (!err.empty()) {
+      std::fprintf(stderr, "tiltctl vehicle: %s\n", err.c_str());
+      return kExitFailure;
+    }
+    if (!opt.json) std::printf("plot:      %s\n", opt.plot.c_str());
+  }
+  return feasible ? kExitOk : kExitFailure;
+}
+
+int run_vehicle(const VehicleOptions& opt) {
+  const auto file = tiltctl::io::read_vehicle_file<double>(opt.file);
+  if (!file.ok()) {
+    std::fprintf(stderr, "tiltctl vehicle: %s\n", file.message());
+    return kExitBadInput;
+  }
+  const auto& d = file.value();
+  std::string name = d.name;
+  if (name.empty()) {
+    const std::size_t slash = opt.file.find_last_of('/');
+    name = slash == std::string::npos ? opt.file : opt.file.substr(slash + 1);
+  }
+  const auto rc = tiltctl::io::visit_vehicle<kMaxRotors>(
+      d, [&](const auto& v) { return report_vehicle(v, name, opt); });
+  if (!rc.ok()) {
+    std::fprintf(stderr, "tiltctl vehicle: %s: key \"rotor\": %s\n", opt.file.c_str(),
+                 rc.message());
+    return kExitBadInput;
+  }
+  return rc.value();
+}
+
+}  // namespace
+
+void add_vehicle_command(CLI::App& app, Runner& run) {
+  auto opt = std::make_shared<VehicleOptions>();
+  CLI::App* cmd = app.add_subcommand(
+      "vehicle", "Effectiveness matrix, rank and hover trim of a vehicle file (TOML)");
+  cmd->add_option("file", opt->file, "the vehicle file (format: docs/dynamics.md)")->required();
+  cmd->add_flag("--json", opt->json, "print one JSON object on stdout");
+  cmd->add_option("--tilt", opt->tilt,
+                  "tilt angles q1,q2,... [rad], one per [[rotor.tilt]] in file order "
+                  "(default: 0, or the limit nearest to 0)");
+  cmd->add_option("--frame", opt->frame, "frame of the effectiveness rows and the attitude")
+      ->check(CLI::IsMember({"flu", "frd"}));
+  cmd->add_option("--plot", opt->plot, "draw top and side views into this PNG (needs gnuplot)");
+  cmd->callback([opt, cmd, &run] {
+    opt->tilt_given = cmd->count("--tilt") > 0;
+    run = [opt] { return run_vehicle(*opt); };
+  });
+}
+
+}  // namespace tiltctl_cli
