@@ -28,34 +28,33 @@ tiltctl_add_test(tiltctl_runtime_tests ${_runtime_srcs})
 target_compile_definitions(tiltctl_runtime_tests PRIVATE EIGEN_RUNTIME_NO_MALLOC)
 target_compile_options(tiltctl_runtime_tests PRIVATE -UNDEBUG)
 
-# Every public header compiles on its own.
-file(GLOB_RECURSE _public_headers CONFIGURE_DEPENDS RELATIVE ${PROJECT_SOURCE_DIR}/include
-     ${PROJECT_SOURCE_DIR}/include/tiltctl/*.hpp)
-# The toml++ headers of tiltctl::vehicle_io are checked on their own, against that target.
-set(_toml_headers ${_public_headers})
-list(FILTER _toml_headers INCLUDE REGEX "^tiltctl/io/(vehicle_file|detail/toml_reader)\\.hpp$")
-list(FILTER _public_headers EXCLUDE REGEX "^tiltctl/io/(vehicle_file|detail/toml_reader)\\.hpp$")
-set(_header_tus)
-foreach(h IN LISTS _public_headers)
-  string(MAKE_C_IDENTIFIER "${h}" _id)
-  set(_tu ${CMAKE_CURRENT_BINARY_DIR}/header_check/${_id}.cpp)
-  file(CONFIGURE OUTPUT ${_tu} CONTENT "#include <${h}>\n#include <${h}>  // include guard\n")
-  list(APPEND _header_tus ${_tu})
-endforeach()
-add_library(tiltctl_header_check OBJECT ${_header_tus})
-target_link_libraries(tiltctl_header_check PRIVATE tiltctl::tiltctl)
-tiltctl_set_warnings(tiltctl_header_check)
-if(TARGET tiltctl::vehicle_io)
-  set(_toml_tus)
-  foreach(h IN LISTS _toml_headers)
+# Every public header compiles on its own (a compile-only check: the sanitizer build of
+# scripts/test.sh turns it off).
+function(tiltctl_add_header_check target link_target)
+  set(_tus)
+  foreach(h IN LISTS ARGN)
     string(MAKE_C_IDENTIFIER "${h}" _id)
     set(_tu ${CMAKE_CURRENT_BINARY_DIR}/header_check/${_id}.cpp)
     file(CONFIGURE OUTPUT ${_tu} CONTENT "#include <${h}>\n#include <${h}>  // include guard\n")
-    list(APPEND _toml_tus ${_tu})
+    list(APPEND _tus ${_tu})
   endforeach()
-  add_library(tiltctl_header_check_vehicle_io OBJECT ${_toml_tus})
-  target_link_libraries(tiltctl_header_check_vehicle_io PRIVATE tiltctl::vehicle_io)
-  tiltctl_set_warnings(tiltctl_header_check_vehicle_io)
+  add_library(${target} OBJECT ${_tus})
+  target_link_libraries(${target} PRIVATE ${link_target})
+  tiltctl_set_warnings(${target})
+endfunction()
+
+if(TILTCTL_HEADER_CHECK)
+  file(GLOB_RECURSE _public_headers CONFIGURE_DEPENDS RELATIVE ${PROJECT_SOURCE_DIR}/include
+       ${PROJECT_SOURCE_DIR}/include/tiltctl/*.hpp)
+  # The toml++ headers of tiltctl::vehicle_io are checked on their own, against that target.
+  set(_toml_regex "^tiltctl/io/(vehicle_file|detail/toml_reader)\\.hpp$")
+  set(_toml_headers ${_public_headers})
+  list(FILTER _toml_headers INCLUDE REGEX "${_toml_regex}")
+  list(FILTER _public_headers EXCLUDE REGEX "${_toml_regex}")
+  tiltctl_add_header_check(tiltctl_header_check tiltctl::tiltctl ${_public_headers})
+  if(TARGET tiltctl::vehicle_io)
+    tiltctl_add_header_check(tiltctl_header_check_vehicle_io tiltctl::vehicle_io ${_toml_headers})
+  endif()
 endif()
 
 # A program using the whole API, built with -fno-exceptions -fno-rtti, and run.
