@@ -1,14 +1,7 @@
 #!/bin/sh
 # ctest cli:qp — `tiltctl qp` output and exit codes.  usage: test_cli_qp.sh TILTCTL DATA_DIR
 set -u
-exe=$1
-data=$2
-fail=0
-check() {  # check NAME CONDITION-RESULT(0/1)
-  if [ "$2" -ne 0 ]; then echo "FAIL: $1"; fail=1; else echo "ok:   $1"; fi
-}
-tmp=${TMPDIR:-/tmp}/tiltctl_cli_qp.$$
-trap 'rm -f "$tmp".out "$tmp".err' EXIT
+. "$(dirname "$0")/cli_test_lib.sh"
 
 # 0: solved. One JSON object with the API.md keys; x = (0.5, 0.5), objective 1/4 - 1 + 1 = 0.25.
 "$exe" qp "$data/small.qp" --json >"$tmp.out" 2>"$tmp.err"; rc=$?

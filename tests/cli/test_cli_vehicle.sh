@@ -2,14 +2,7 @@
 # ctest cli:vehicle — `tiltctl vehicle` output and exit codes.
 # usage: test_cli_vehicle.sh TILTCTL DATA_DIR   (DATA_DIR = tests/data/vehicles)
 set -u
-exe=$1
-data=$2
-fail=0
-check() {  # check NAME CONDITION-RESULT(0/1)
-  if [ "$2" -ne 0 ]; then echo "FAIL: $1"; fail=1; else echo "ok:   $1"; fi
-}
-tmp=${TMPDIR:-/tmp}/tiltctl_cli_vehicle.$$
-trap 'rm -f "$tmp".out "$tmp".err "$tmp".png' EXIT
+. "$(dirname "$0")/cli_test_lib.sh"
 have_py=0
 command -v python3 >/dev/null 2>&1 && have_py=1
 # pycheck NAME PYTHON-EXPRESSION-ON-d: evaluates an assertion on the JSON in $tmp.out
