@@ -1,9 +1,10 @@
 // ActiveSetSolver::solve() allocates nothing: Eigen's malloc check (EIGEN_RUNTIME_NO_MALLOC)
 // and the global operator-new counter, over a whole MPC sequence (warm and cold), infeasible,
-// iteration-capped and invalid calls, for fixed and dynamic sizes.
+// iteration-capped and invalid calls, for fixed and dynamic sizes, small and large working sets.
 #include <catch2/catch.hpp>
 
 #include <limits>
+#include <memory>
 #include <string>
 
 #include <tiltctl/io/qp_file.hpp>
@@ -37,6 +38,14 @@ const auto& sequence() {
   return seq;
 }
 
+/// The 80-variable sequence: its working sets grow past 16 entries, where the factor switches
+/// to blocked triangular solves and several constraints are added per step.
+const auto& large_sequence() {
+  static const auto seq = tiltctl::io::read_qps<double>(std::string(TILTCTL_TEST_DATA_DIR) +
+                                                        "/qp_sequences/mpc40x20.qps");
+  return seq;
+}
+
 }  // namespace
 
 TEST_CASE("QP solve allocates nothing (fixed sizes)", "[qp][runtime]") {
@@ -56,6 +65,19 @@ TEST_CASE("QP solve allocates nothing (fixed sizes)", "[qp][runtime]") {
   const Status st = sf.solve(f, lb, ub, lbA, ubA);
   REQUIRE(guard.release() == 0);
   CHECK(st == Status::Ok);
+}
+
+TEST_CASE("QP solve allocates nothing with large working sets (80 variables)", "[qp][runtime]") {
+  REQUIRE(large_sequence().ok());
+  const auto& seq = large_sequence().value();
+  tiltctl::qp::ActiveSetSolver<double> dynamic;
+  REQUIRE(dynamic.setup(seq.H, seq.A) == Status::Ok);
+  run_sequence(dynamic, seq, false);
+  run_sequence(dynamic, seq, true);
+  // About 150 kB of fixed-size buffers: on the heap, created outside the guarded calls.
+  auto fixed = std::make_unique<tiltctl::qp::ActiveSetSolver<double, 80, 80>>();
+  REQUIRE(fixed->setup(seq.H, seq.A) == Status::Ok);
+  run_sequence(*fixed, seq, false);
 }
 
 TEST_CASE("QP solve allocates nothing (dynamic sizes, every exit path)", "[qp][runtime]") {

@@ -64,7 +64,8 @@ class ActiveSetSolver {
     if (n < 1 || H.cols() != n || (m > 0 && A.cols() != n)) return Status::InvalidArgument;
     if (settings.max_iterations < 0 || !(settings.tolerance > 0) ||
         !(settings.dual_tolerance >= 0) || !(settings.singular_tolerance > 0) ||
-        settings.cycle_limit < 0 || settings.refinement_steps < 0)
+        settings.cycle_limit < 0 || settings.refinement_steps < 0 ||
+        settings.additions_per_step < 1)
       return Status::InvalidArgument;
     if (!H.allFinite() || (m > 0 && !A.allFinite())) return Status::InvalidArgument;
     const Scalar hmax = H.cwiseAbs().maxCoeff();
@@ -221,8 +222,7 @@ class ActiveSetSolver {
     values_exact_ = false;
     x_ = xu_;
     Ax_ = Axu_;
-    for (Index p = 0; p < ws_.factor.size(); ++p)
-      gram_.add_column(ws_.index(p), -ws_.lambda(p), x_, Ax_);
+    gram_.subtract_columns(ws_.index, ws_.lambda, ws_.factor.size(), x_, Ax_);
   }
 
   Scalar value(Index r) const noexcept { return r < n_ ? x_(r) : Ax_(r - n_); }
@@ -316,41 +316,48 @@ class ActiveSetSolver {
     return Scalar(8) * std::numeric_limits<Scalar>::epsilon() * sum;
   }
 
-  /// The most violated constraint outside the working set (scaled violation), or -1.
+  /// The most violated constraint outside the working set: the largest scaled violation
+  /// above the tolerance (the first index among equals) whose violation exceeds the rounding
+  /// bound of its computed value; -1 when there is none. The rounding bound costs k look-ups,
+  /// so a scan checks it only for its winner; a rejected winner is passed over by the next
+  /// scan (rare: only near a degenerate vertex), which gives the same answer as checking it
+  /// for every candidate.
   Index most_violated(Index& sense) const noexcept {
-    Scalar xmax = Scalar(-1);  // ||x||_inf, formed only when something is violated
-    Index best = -1;
-    Scalar best_v = Scalar(0);
-    const auto consider = [&](Index r, Scalar val, Scalar lo, Scalar hi) noexcept {
-      Scalar viol, b;
-      Index s;
-      if (val > hi) {
-        viol = val - hi;
-        b = hi;
-        s = 1;
-      } else if (val < lo) {
-        viol = lo - val;
-        b = lo;
-        s = -1;
-      } else {
-        return;
+    Scalar xmax = Scalar(-1);   // ||x||_inf, formed only when something is violated
+    Scalar rejected_v = inf();  // (scaled violation, index) of the last rejected winner
+    Index rejected = -1;
+    for (;;) {
+      Index best = -1, best_s = 0;
+      Scalar best_v = settings_.tolerance, best_viol = Scalar(0);
+      const auto consider = [&](Index r, Scalar val, Scalar lo, Scalar hi) noexcept {
+        const Scalar above = val - hi, below = lo - val;
+        if (!(above > Scalar(0)) && !(below > Scalar(0))) return;
+        const bool up = above > Scalar(0);
+        const Scalar viol = up ? above : below;
+        if (xmax < Scalar(0)) xmax = x_.cwiseAbs().maxCoeff();
+        const Scalar scaled =
+            viol / (Scalar(1) + std::abs(up ? hi : lo) + gram_.row_norm(r) * xmax);
+        if (scaled > best_v && (scaled < rejected_v || (scaled == rejected_v && r > rejected))) {
+          best_v = scaled;
+          best = r;
+          best_viol = viol;
+          best_s = (lo == hi) ? 0 : (up ? 1 : -1);
+        }
+      };
+      for (Index i = 0; i < n_; ++i) {
+        if (ws_.position(i) < 0 && ws_.excluded(i) == 0) consider(i, x_(i), lb_(i), ub_(i));
       }
-      if (xmax < Scalar(0)) xmax = x_.cwiseAbs().maxCoeff();
-      const Scalar scaled = viol / (Scalar(1) + std::abs(b) + gram_.row_norm(r) * xmax);
-      if (scaled > settings_.tolerance && scaled > best_v && viol > rounding_bound(r)) {
-        best_v = scaled;
-        best = r;
-        sense = (lo == hi) ? 0 : s;
+      for (Index j = 0; j < m_; ++j) {
+        const Index r = n_ + j;
+        if (ws_.position(r) < 0 && ws_.excluded(r) == 0) consider(r, Ax_(j), lbA_(j), ubA_(j));
       }
-    };
-    for (Index i = 0; i < n_; ++i) {
-      if (ws_.position(i) < 0 && ws_.excluded(i) == 0) consider(i, x_(i), lb_(i), ub_(i));
+      if (best < 0 || best_viol > rounding_bound(best)) {
+        if (best >= 0) sense = best_s;
+        return best;
+      }
+      rejected_v = best_v;
+      rejected = best;
     }
-    for (Index j = 0; j < m_; ++j) {
-      const Index r = n_ + j;
-      if (ws_.position(r) < 0 && ws_.excluded(r) == 0) consider(r, Ax_(j), lbA_(j), ubA_(j));
-    }
-    return best;
   }
 
   // ---- the dual active-set iteration --------------------------------------------------------
@@ -358,6 +365,7 @@ class ActiveSetSolver {
   Status iterate() noexcept {
     const int max_it = settings_.max_iterations;
     int stall = 0;
+    int full_steps = 0;  // of this solve
     bool refactorised = false;
     Scalar j_best = Scalar(0);  // dual objective 1/2 l'Gl + d'l at lambda = 0
     Index sing_dir = 0;         // direction of the dependent row's multiplier
@@ -468,6 +476,7 @@ class ActiveSetSolver {
         values_exact_ = true;
       }
       full_step_ = true;
+      ++full_steps;
       Index sense = 0;
       Index r = most_violated(sense);
       if (r < 0) {
@@ -489,6 +498,25 @@ class ActiveSetSolver {
         sing_dir = sense;
       singular_ = !ws_.append(gram_, r, sense, Scalar(0), shifted_bound(r, sense),
                               settings_.singular_tolerance);
+      // More violated constraints join in the same step (while their normals are independent
+      // of the set): each one saves a primal point and a scan, the dominant cost of a full
+      // step; one that turns out not to be needed leaves again through the ratio test, for
+      // the price of a factor update. Worth it when a solve builds a large set (after a
+      // set-point step): from the third full step on, while the set holds at most n/2 rows
+      // (nearer a vertex the next most violated constraints are more often redundant).
+      const bool several = full_steps > 2 && 2 * ws_.factor.size() <= n_;
+      const int additions = several ? settings_.additions_per_step : 1;
+      for (int added = 1; added < additions && !singular_ && iterations_ < max_it; ++added) {
+        Index s2 = 0;
+        const Index r2 = most_violated(s2);
+        if (r2 < 0) break;
+        if (!ws_.append(gram_, r2, s2, Scalar(0), shifted_bound(r2, s2),
+                        settings_.singular_tolerance)) {
+          ws_.pop_back();
+          break;
+        }
+        ++iterations_;
+      }
     }
   }
 

@@ -39,6 +39,14 @@ struct ActiveSetSettings {
   /// Refinement stops as soon as the residuals are at round-off level (usually after 0 or 1
   /// step; each costs about one iteration). Recovers accuracy when H is ill-conditioned.
   int refinement_steps = 5;
+
+  /// Constraints added per full step while a solve builds a large working set (from its
+  /// third full step on, while the set holds at most n/2 rows): the most violated one and,
+  /// while their normals are independent of the set, the next most violated ones (each
+  /// counts as an iteration). One added needlessly leaves again through the ratio test.
+  /// Saves primal points and scans, the dominant cost of an iteration, when many
+  /// constraints become active at once (after a set-point step); 1 is the classic method.
+  int additions_per_step = 3;
 };
 
 }  // namespace tiltctl::qp

@@ -98,6 +98,27 @@ class DualGram {
     }
   }
 
+  /// x -= sum_p w(p) H^{-1} c_{r(p)} and Ax -= sum_p w(p) A H^{-1} c_{r(p)} over the k entries
+  /// (the primal point of a dual iterate, the dominant cost of an iteration). Four columns
+  /// per pass, so that x and Ax are loaded and stored once per four columns, not per column.
+  template <class IndexVec, class WeightVec>
+  void subtract_columns(const IndexVec& r, const WeightVec& w, Index k, VectorNv& x,
+                        VectorNc& Ax) const noexcept {
+    using MapNv = Eigen::Map<const VectorNv>;
+    using MapNc = Eigen::Map<const VectorNc>;
+    Index p = 0;
+    for (; p + 4 <= k; p += 4) {
+      const Index r0 = r(p), r1 = r(p + 1), r2 = r(p + 2), r3 = r(p + 3);
+      const Scalar w0 = w(p), w1 = w(p + 1), w2 = w(p + 2), w3 = w(p + 3);
+      x.noalias() -= w0 * MapNv(x_column(r0), n_) + w1 * MapNv(x_column(r1), n_) +
+                     w2 * MapNv(x_column(r2), n_) + w3 * MapNv(x_column(r3), n_);
+      if (m_ > 0)
+        Ax.noalias() -= w0 * MapNc(ax_column(r0), m_) + w1 * MapNc(ax_column(r1), m_) +
+                        w2 * MapNc(ax_column(r2), m_) + w3 * MapNc(ax_column(r3), m_);
+    }
+    for (; p < k; ++p) add_column(r(p), -w(p), x, Ax);
+  }
+
   /// c_r' y.
   Scalar row_dot(Index r, const VectorNv& y) const noexcept {
     return r < n_ ? y(r) : At_.col(r - n_).dot(y);
@@ -137,6 +158,14 @@ class DualGram {
   Scalar hmax() const noexcept { return hmax_; }
 
  private:
+  /// Start of the contiguous column H^{-1} c_r (n entries) and of A H^{-1} c_r (m entries).
+  const Scalar* x_column(Index r) const noexcept {
+    return r < n_ ? Hinv_.data() + r * n_ : HinvAt_.data() + (r - n_) * n_;
+  }
+  const Scalar* ax_column(Index r) const noexcept {
+    return r < n_ ? AHinv_.data() + r * m_ : AHinvAt_.data() + (r - n_) * m_;
+  }
+
   Index n_ = 0, m_ = 0;
   MatrixNvNv H_;         ///< (n×n) H, for refinement residuals
   MatrixNvNv Hinv_;      ///< (n×n) H^{-1}: G of bound pairs; column i = H^{-1} e_i

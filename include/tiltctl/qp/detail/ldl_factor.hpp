@@ -64,7 +64,9 @@ class LdlFactor {
   void pop_back() noexcept { --k_; }
 
   /// Removes row/column p. The trailing block receives the rank-one update
-  /// L22 D22 L22' + d_p l21 l21' (method C1), then rows/columns shift up-left. O((k-p)^2).
+  /// L22 D22 L22' + d_p l21 l21' (method C1), then rows/columns shift up-left; the shift of
+  /// the trailing block is folded into the update (each updated column is written straight
+  /// to its new place). O((k-p)^2).
   /// \pre the trailing pivots are positive (the working set is nonsingular).
   void remove(Index p) noexcept {
     const Index k = k_;
@@ -77,23 +79,17 @@ class LdlFactor {
       const Scalar dn = D_(tt) + a * wt * wt;
       const Scalar b = wt * a / dn;
       a = D_(tt) * a / dn;
-      D_(tt) = dn;
+      D_(tt - 1) = dn;
       const Index len = r - t - 1;  // rows below tt
       w_.segment(t + 1, len) -= wt * L_.col(tt).segment(tt + 1, len);
-      L_.col(tt).segment(tt + 1, len) += b * w_.segment(t + 1, len);
+      // Column tt-1 below row tt-1 is no longer needed: it takes the updated column tt.
+      L_.col(tt - 1).segment(tt, len) =
+          L_.col(tt).segment(tt + 1, len) + b * w_.segment(t + 1, len);
     }
-    // Shift rows p+1.. up and columns p+1.. left (columns are contiguous: memmove).
+    // Shift rows p+1.. of the leading columns up (columns are contiguous: memmove).
     for (Index c = 0; c < p; ++c) {
       Scalar* col = L_.data() + c * L_.rows();
-      std::memmove(col + p, col + p + 1, sizeof(Scalar) * static_cast<std::size_t>(k - p - 1));
-    }
-    for (Index c = p + 1; c < k; ++c) {
-      const Index len = k - c - 1;
-      if (len > 0) L_.col(c - 1).segment(c, len) = L_.col(c).segment(c + 1, len);
-    }
-    if (k - p - 1 > 0) {
-      Scalar* d = D_.data();
-      std::memmove(d + p, d + p + 1, sizeof(Scalar) * static_cast<std::size_t>(k - p - 1));
+      std::memmove(col + p, col + p + 1, sizeof(Scalar) * static_cast<std::size_t>(r));
     }
     --k_;
   }
@@ -110,25 +106,34 @@ class LdlFactor {
   /// The null direction of a working set whose last row is dependent on the others:
   /// p with L' p = 0 restricted to the leading block and p_{k-1} = last, i.e.
   /// p_W = -last * L11^{-T} l (then M_W' p = 0 up to D_kk). O(k^2).
+  /// (The same as solving L' p = last * e_k.)
   template <class Vec>
   void singular_direction(Vec& p, Scalar last) const noexcept {
     const Index k = k_;
+    p.head(k - 1).setZero();
     p(k - 1) = last;
-    for (Index i = k - 2; i >= 0; --i) {
-      const Index len = k - i - 1;
-      p(i) = -L_.col(i).segment(i + 1, len).dot(p.segment(i + 1, len));
-    }
+    back_substitute(p, k);
   }
 
   /// Row-oriented forward substitution L z = rhs for rows from..k-1, where z holds the rhs in
   /// those rows and the solution in rows 0..from-1 (a prefix kept from an earlier call).
+  /// A few rows are done row by row; a longer run takes one matrix-vector product for the
+  /// known prefix and a blocked triangular solve for the rest.
   template <class Vec>
   void forward_rows(Vec& z, Index from) const noexcept {
-    for (Index i = from; i < k_; ++i) {
-      Scalar s = z(i);
-      for (Index c = 0; c < i; ++c) s -= L_(i, c) * z(c);
-      z(i) = s;
+    const Index rows = k_ - from;
+    if (rows <= 2 || k_ < kBlockedFrom) {
+      for (Index i = from; i < k_; ++i) {
+        Scalar s = z(i);
+        for (Index c = 0; c < i; ++c) s -= L_(i, c) * z(c);
+        z(i) = s;
+      }
+      return;
     }
+    if (from > 0) z.segment(from, rows).noalias() -= L_.block(from, 0, rows, from) * z.head(from);
+    L_.block(from, from, rows, rows)
+        .template triangularView<Eigen::UnitLower>()
+        .solveInPlace(z.segment(from, rows));
   }
 
   /// x = L^{-T} D^{-1} z in place (the second half of solve_in_place). O(k^2).
@@ -139,9 +144,18 @@ class LdlFactor {
   }
 
  private:
+  /// From this size on, the triangular solves use Eigen's blocked kernels (panels of
+  /// matrix-vector products, which load each vector entry once per panel, not once per
+  /// column); below it their set-up costs more than it saves.
+  static constexpr Index kBlockedFrom = 16;
+
   /// L z = g in place, column oriented (axpy down contiguous columns).
   template <class Vec>
   void forward(Vec& g, Index k) const noexcept {
+    if (k >= kBlockedFrom) {
+      L_.topLeftCorner(k, k).template triangularView<Eigen::UnitLower>().solveInPlace(g.head(k));
+      return;
+    }
     for (Index c = 0; c + 1 < k; ++c) {
       const Index len = k - c - 1;
       g.segment(c + 1, len) -= g(c) * L_.col(c).segment(c + 1, len);
@@ -151,6 +165,11 @@ class LdlFactor {
   /// L' x = y in place, row oriented over L' (dot products down contiguous columns of L).
   template <class Vec>
   void back_substitute(Vec& x, Index k) const noexcept {
+    if (k >= kBlockedFrom) {
+      L_.topLeftCorner(k, k).transpose().template triangularView<Eigen::UnitUpper>().solveInPlace(
+          x.head(k));
+      return;
+    }
     for (Index i = k - 2; i >= 0; --i) {
       const Index len = k - i - 1;
       if (len < 16) {  // short: a plain loop beats the set-up of a vectorised reduction
