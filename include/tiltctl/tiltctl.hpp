@@ -7,4 +7,6 @@
 #include "tiltctl/core.hpp"
 #include "tiltctl/dynamics.hpp"
 #include "tiltctl/io.hpp"
+#include "tiltctl/mpc.hpp"
 #include "tiltctl/qp.hpp"
+#include "tiltctl/sim.hpp"
