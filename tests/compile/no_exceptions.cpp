@@ -1,6 +1,6 @@
 // Built with -fno-exceptions -fno-rtti: the whole API must compile and work without them.
 // Designs every controller of the library, then runs each run-time step once; builds a
-// vehicle, trims, linearises and allocates.
+// vehicle, trims, linearises and allocates; designs and steps an MPC.
 
 #include <cstdio>
 
@@ -111,6 +111,24 @@ int main() {
   const auto bad_vehicle = tiltctl::make_vehicle(-1.0, Eigen::Matrix3d::Identity().eval(),
                                                  ryll.value().rotors);
   if (bad_vehicle.ok()) return 25;
+  // The condensed MPC: design, then one run-time step.
+  tiltctl::mpc::MpcProblem<double> mp;
+  mp.A = Eigen::Matrix2d(Eigen::Matrix2d::Identity());
+  mp.A(0, 1) = 0.02;
+  mp.B = Eigen::Vector2d(0.0002, 0.02);
+  mp.C = Eigen::RowVector2d(1.0, 0.0);
+  mp.Q = Eigen::Matrix<double, 1, 1>::Identity();
+  mp.R = Eigen::Matrix<double, 1, 1>::Identity() * 0.1;
+  mp.Nx = 10;
+  mp.Nu = 3;
+  mp.u_min = Eigen::Matrix<double, 1, 1>(-1.0);
+  mp.u_max = Eigen::Matrix<double, 1, 1>(1.0);
+  tiltctl::mpc::Mpc<double, 2, 1, 1, 3, 3> mpc;
+  if (!mpc.setup(mp).ok()) return 26;
+  if (mpc.step(Eigen::Vector2d(0.1, 0.0), Eigen::Matrix<double, 1, 1>(0.0),
+               Eigen::Matrix<double, 1, 1>(0.0)) != tiltctl::Status::Ok ||
+      mpc.output().fallback)
+    return 27;
   // A refusal travels as a value, not an exception.
   const auto bad =
       tiltctl::solve_dare(Eigen::Matrix2d::Identity(), Eigen::Vector2d::Zero(),
