@@ -25,7 +25,8 @@ option(TILTCTL_BUILD_FUZZERS "Build the libFuzzer targets (needs clang)" OFF)
 option(TILTCTL_INSTALL "Generate the install rules" ${PROJECT_IS_TOP_LEVEL})
 option(TILTCTL_UNITY_TESTS "Compile each test executable in batches (faster builds)" ON)
 option(TILTCTL_WERROR "Treat warnings as errors on our own targets" OFF)
-option(TILTCTL_HEADER_CHECK "Compile every public header on its own (with the tests)" ON)
+option(TILTCTL_COMPILE_CHECKS
+       "With the tests: compile every public header alone, and the API without exceptions" ON)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 

@@ -7,8 +7,26 @@ target_include_directories(tiltctl_test_support INTERFACE ${CMAKE_CURRENT_SOURCE
 target_compile_definitions(tiltctl_test_support INTERFACE
   TILTCTL_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
 
+# Which test executables to build: every module, plus "runtime" (the no-allocation tests).
+# scripts/test.sh's sanitizer build narrows the list to keep CI within its time budget.
+set(TILTCTL_TEST_MODULES "runtime;core;dynamics;control;mpc;io;qp;sim" CACHE STRING
+    "Test executables to build (modules of include/tiltctl, and runtime)")
+
+# Run-time steps may not allocate: Eigen's malloc check plus a global operator-new counter.
+# Built without NDEBUG so that EIGEN_RUNTIME_NO_MALLOC's assertion is live. (Defined first,
+# like the other large executables, so that parallel builds do not end on one long compile.)
+if("runtime" IN_LIST TILTCTL_TEST_MODULES)
+  file(GLOB _runtime_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/runtime/*.cpp)
+  tiltctl_add_test(tiltctl_runtime_tests ${_runtime_srcs})
+  target_compile_definitions(tiltctl_runtime_tests PRIVATE EIGEN_RUNTIME_NO_MALLOC)
+  target_compile_options(tiltctl_runtime_tests PRIVATE -UNDEBUG)
+endif()
+
 # One executable per module; tests/<module>/test_<header>.cpp mirrors include/tiltctl/<module>/.
-foreach(module core control io qp dynamics mpc sim)
+foreach(module IN LISTS TILTCTL_TEST_MODULES)
+  if(module STREQUAL "runtime")
+    continue()
+  endif()
   file(GLOB _srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/test_*.cpp)
   if(NOT TARGET tiltctl::vehicle_io)  # vehicle files need toml++
     list(FILTER _srcs EXCLUDE REGEX "/test_vehicle_file\\.cpp$")
@@ -21,15 +39,9 @@ if(TARGET tiltctl_io_tests AND TARGET tiltctl::vehicle_io)
   target_link_libraries(tiltctl_io_tests PRIVATE tiltctl::vehicle_io)
 endif()
 
-# Run-time steps may not allocate: Eigen's malloc check plus a global operator-new counter.
-# Built without NDEBUG so that EIGEN_RUNTIME_NO_MALLOC's assertion is live.
-file(GLOB _runtime_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/runtime/*.cpp)
-tiltctl_add_test(tiltctl_runtime_tests ${_runtime_srcs})
-target_compile_definitions(tiltctl_runtime_tests PRIVATE EIGEN_RUNTIME_NO_MALLOC)
-target_compile_options(tiltctl_runtime_tests PRIVATE -UNDEBUG)
-
-# Every public header compiles on its own (a compile-only check: the sanitizer build of
-# scripts/test.sh turns it off).
+# Compile checks (TILTCTL_COMPILE_CHECKS; the sanitizer build of scripts/test.sh turns them off,
+# as they test the compiler's view of the API, not run-time behaviour): every public header
+# compiles on its own, and the whole API builds and runs without exceptions and RTTI.
 function(tiltctl_add_header_check target link_target)
   set(_tus)
   foreach(h IN LISTS ARGN)
@@ -43,7 +55,7 @@ function(tiltctl_add_header_check target link_target)
   tiltctl_set_warnings(${target})
 endfunction()
 
-if(TILTCTL_HEADER_CHECK)
+if(TILTCTL_COMPILE_CHECKS)
   file(GLOB_RECURSE _public_headers CONFIGURE_DEPENDS RELATIVE ${PROJECT_SOURCE_DIR}/include
        ${PROJECT_SOURCE_DIR}/include/tiltctl/*.hpp)
   # The toml++ headers of tiltctl::vehicle_io are checked on their own, against that target.
@@ -55,14 +67,14 @@ if(TILTCTL_HEADER_CHECK)
   if(TARGET tiltctl::vehicle_io)
     tiltctl_add_header_check(tiltctl_header_check_vehicle_io tiltctl::vehicle_io ${_toml_headers})
   endif()
-endif()
 
-# A program using the whole API, built with -fno-exceptions -fno-rtti, and run.
-add_executable(tiltctl_no_exceptions compile/no_exceptions.cpp)
-target_link_libraries(tiltctl_no_exceptions PRIVATE tiltctl::tiltctl)
-target_compile_options(tiltctl_no_exceptions PRIVATE -fno-exceptions -fno-rtti)
-tiltctl_set_warnings(tiltctl_no_exceptions)
-add_test(NAME compile:no_exceptions COMMAND tiltctl_no_exceptions)
+  # A program using the whole API, built with -fno-exceptions -fno-rtti, and run.
+  add_executable(tiltctl_no_exceptions compile/no_exceptions.cpp)
+  target_link_libraries(tiltctl_no_exceptions PRIVATE tiltctl::tiltctl)
+  target_compile_options(tiltctl_no_exceptions PRIVATE -fno-exceptions -fno-rtti)
+  tiltctl_set_warnings(tiltctl_no_exceptions)
+  add_test(NAME compile:no_exceptions COMMAND tiltctl_no_exceptions)
+endif()
 
 # find_package(tiltctl CONFIG REQUIRED) from a staged install.
 if(TILTCTL_INSTALL)
