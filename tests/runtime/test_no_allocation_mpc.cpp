@@ -1,7 +1,7 @@
 // Mpc::step allocates nothing: Eigen's malloc check (EIGEN_RUNTIME_NO_MALLOC) and the global
 // operator-new counter, over a closed-loop run of the thesis problem (warm and cold) and over
 // every fallback path, for fixed and dynamic sizes, double and float, with an inner loop,
-// soft constraints and a preview reference.
+// applied-increment bounds, soft constraints and a preview reference.
 
 #include <catch2/catch.hpp>
 
@@ -131,4 +131,69 @@ TEST_CASE("Mpc step allocates nothing (inner loop and soft constraints, dynamic)
   const std::size_t allocations = guard.release();
   CHECK(allocations == 0);
   CHECK(ok == 101);
+}
+
+// Applied-increment rows (appendix B, A.17–A.27): u_t(k-1) from the stored x(k-1) and given,
+// an infeasible QP (a jump of u(k-1) that du_max cannot undo), the fallback paths; fixed and
+// dynamic sizes.
+template <class Ctrl>
+std::size_t no_alloc_applied_run(Ctrl& mpc, int& ok, Status& jump) {
+  Eigen::Matrix2d A;
+  A << 1.0, 0.1, -0.05, 0.92;  // the plant of the test above, inner loop K = [0.5 0.8] closed
+  const Eigen::Vector2d B(0.005, 0.1);
+  const Eigen::RowVector2d K(0.5, 0.8);
+  Eigen::Vector2d x(0.0, 1.0), x_nan(std::numeric_limits<double>::quiet_NaN(), 0.0);
+  Eigen::Matrix<double, 1, 1> u = Eigen::Matrix<double, 1, 1>::Zero(), ut = u, r = u, far = u;
+  far(0) = 50.0;
+  ok = 0;
+  tiltctl_test::NoAllocationScope guard;
+  for (int k = 0; k < 100; ++k) {
+    ok += (k % 2 == 0 ? mpc.step(x, u, r) : mpc.step(x, u, r, ut)) == Status::Ok;
+    u = mpc.output().u;
+    ut(0) = u(0) - K.dot(x);
+    x = A * x + B * ut(0);
+  }
+  jump = mpc.step(x, far, r, ut);  // |du| <= 0.5 cannot bring u_t back: Infeasible -> fallback
+  mpc.step(x_nan, u, r);    // InvalidArgument -> fallback
+  mpc.step(x, u, r, Eigen::Vector2d::Zero());  // wrong size of u_t(k-1) -> fallback
+  mpc.forget_previous_state();
+  ok += mpc.step(x, u, r) == Status::Ok;
+  return guard.release();
+}
+
+TEST_CASE("Mpc step allocates nothing (applied-increment bounds, fixed and dynamic)",
+          "[runtime][mpc]") {
+  tiltctl::mpc::MpcProblem<double> p;
+  p.A.resize(2, 2);
+  p.A << 1.0, 0.1, -0.05, 0.92;
+  p.B.resize(2, 1);
+  p.B << 0.005, 0.1;
+  p.C = Eigen::MatrixXd(Eigen::RowVector2d(1.0, 0.0));
+  p.Q = Eigen::MatrixXd::Identity(1, 1);
+  p.R = Eigen::MatrixXd::Identity(1, 1) * 0.1;
+  p.Nx = 20;
+  p.Nu = 5;
+  p.u_min = Eigen::VectorXd::Constant(1, -1.0);
+  p.u_max = Eigen::VectorXd::Constant(1, 1.0);
+  p.K_inner.resize(1, 2);
+  p.K_inner << 0.5, 0.8;
+  p.du_min = Eigen::VectorXd::Constant(1, -0.5);
+  p.du_max = Eigen::VectorXd::Constant(1, 0.5);
+  p.dut_min = Eigen::VectorXd::Constant(1, -0.2);
+  p.dut_max = Eigen::VectorXd::Constant(1, 0.2);
+  const auto c = tiltctl::mpc::condense(p);
+  REQUIRE(c.ok());
+  REQUIRE(c.value().nc == 40);
+  int ok = 0;
+  Status jump = Status::Ok;
+  tiltctl::mpc::Mpc<double, 2, 1, 1, 5, 40> fixed;
+  REQUIRE(fixed.setup(c.value()).ok());
+  CHECK(no_alloc_applied_run(fixed, ok, jump) == 0);
+  CHECK(ok == 101);
+  CHECK(jump == Status::Infeasible);
+  tiltctl::mpc::Mpc<double> dyn;
+  REQUIRE(dyn.setup(c.value()).ok());
+  CHECK(no_alloc_applied_run(dyn, ok, jump) == 0);
+  CHECK(ok == 101);
+  CHECK(jump == Status::Infeasible);
 }

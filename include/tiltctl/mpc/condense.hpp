@@ -2,14 +2,15 @@
 
 /// \file
 /// `condense()`: from an `MpcProblem` to the matrices of the condensed QP (thesis appendix A,
-/// eqs A.15–A.21 and 8.28–8.31; appendix B, eqs A.1–A.16 of that appendix), corrected where the
+/// eqs A.15–A.21 and 8.28–8.31; appendix B, eqs A.1–A.27 of that appendix), corrected where the
 /// printed forms are garbled (docs/mpc.md, "Corrections to the thesis").
 ///
 /// Decision variable z = [dU; s]: dU = [du(k); ...; du(k+Nu-1)] (Nu·m) and the slacks s (q,
 /// only with soft output constraints). With xi = [x(k); u(k-1)] and the stacked reference
 /// r̄ = [r(k+1); ...; r(k+Nx)], every step solves
 ///   minimize 1/2 z' H z + f' z,   f = f0 + F_xi xi + F_r r̄,
-///   subject to lb <= z <= ub,  lbA0 - E xi <= A_qp z <= ubA0 - E xi.
+///   subject to lb <= z <= ub,  lbA0 - E xi <= A_qp z <= ubA0 - E xi
+/// (plus u_t(k-1) on both bounds of the first applied-increment block, see nc_dut).
 
 #include <algorithm>
 #include <limits>
@@ -29,8 +30,11 @@ struct CondensedMpc {
   Eigen::Index n = 0, m = 0, p = 0, q = 0;  ///< states, inputs, outputs, slacks
   int Nx = 0, Nu = 0;                       ///< prediction and control horizons
   Eigen::Index nv = 0;                      ///< decision variables, Nu·m + q
-  Eigen::Index nc = 0;                      ///< constraint rows, nc_u + 2·Nx·q
+  Eigen::Index nc = 0;                      ///< constraint rows, nc_u + nc_dut + 2·Nx·q
   Eigen::Index nc_u = 0;                    ///< input-bound rows (0, Nu·m, or Nx·m with K_inner)
+  /// Applied-increment rows (0, or Nx·m with dut_min/dut_max), rows nc_u .. nc_u + nc_dut - 1.
+  /// Their first block (j = 0) also needs +u_t(k-1) on both bounds at run time (Mpc::step).
+  Eigen::Index nc_dut = 0;
   bool inner_loop = false;                  ///< K_inner given: the u rows depend on the states
   MatrixX<Scalar> Phi;   ///< (Nx·p × nxi) free output response, Ŷ = Phi xi + G dU (eq A.21, φ)
   MatrixX<Scalar> G;     ///< (Nx·p × Nu·m) forced output response (eq A.21, corrected)
@@ -44,6 +48,8 @@ struct CondensedMpc {
   MatrixX<Scalar> E;             ///< (nc × nxi) free response of the rows, subtracted from bounds
   VectorX<Scalar> lbA0, ubA0;    ///< (nc) row bounds before the shift by -E xi
   VectorX<Scalar> u_min, u_max;  ///< (m) applied-input box (+-inf when not bounded)
+  /// (m) applied-increment box (+-inf when not bounded), for the fallback
+  VectorX<Scalar> dut_min, dut_max;
   MatrixX<Scalar> K_inner;       ///< (m×n) inner-loop gain (zero when none)
 
   /// The same product in another scalar (design in double, run in float).
@@ -51,7 +57,7 @@ struct CondensedMpc {
   CondensedMpc<T> cast() const {
     CondensedMpc<T> o;
     o.n = n, o.m = m, o.p = p, o.q = q, o.Nx = Nx, o.Nu = Nu, o.nv = nv, o.nc = nc;
-    o.nc_u = nc_u, o.inner_loop = inner_loop;
+    o.nc_u = nc_u, o.nc_dut = nc_dut, o.inner_loop = inner_loop;
     o.Phi = Phi.template cast<T>(), o.G = G.template cast<T>(), o.H = H.template cast<T>();
     o.F_xi = F_xi.template cast<T>(), o.F_r = F_r.template cast<T>();
     o.F_r1 = F_r1.template cast<T>(), o.f0 = f0.template cast<T>();
@@ -59,6 +65,7 @@ struct CondensedMpc {
     o.A_qp = A_qp.template cast<T>(), o.E = E.template cast<T>();
     o.lbA0 = lbA0.template cast<T>(), o.ubA0 = ubA0.template cast<T>();
     o.u_min = u_min.template cast<T>(), o.u_max = u_max.template cast<T>();
+    o.dut_min = dut_min.template cast<T>(), o.dut_max = dut_max.template cast<T>();
     o.K_inner = K_inner.template cast<T>();
     return o;
   }
@@ -171,29 +178,61 @@ CondensedMpc<W> condense_in(const MpcProblem<Scalar>& pr) {
   c.u_min = ubox ? VectorX<W>(pr.u_min.template cast<W>()) : VectorX<W>::Constant(m, -inf);
   c.u_max = ubox ? VectorX<W>(pr.u_max.template cast<W>()) : VectorX<W>::Constant(m, inf);
   const int Ju = ubox ? (c.inner_loop ? N : M) : 0;
+  const bool dutbox = pr.dut_min.size() > 0;  // only with K_inner (check_mpc_problem)
+  c.dut_min = dutbox ? VectorX<W>(pr.dut_min.template cast<W>()) : VectorX<W>::Constant(m, -inf);
+  c.dut_max = dutbox ? VectorX<W>(pr.dut_max.template cast<W>()) : VectorX<W>::Constant(m, inf);
   c.nc_u = Eigen::Index(Ju) * m;
-  c.nc = c.nc_u + (soft ? 2 * Eigen::Index(N) * q : 0);
+  c.nc_dut = dutbox ? Eigen::Index(N) * m : 0;
+  c.nc = c.nc_u + c.nc_dut + (soft ? 2 * Eigen::Index(N) * q : 0);
   c.A_qp = MatrixX<W>::Zero(c.nc, nv);
   c.E = MatrixX<W>::Zero(c.nc, nxi);
   c.lbA0.resize(c.nc);
   c.ubA0.resize(c.nc);
+  // u_t(k+j) = Ut_j dU + Et_j xi, the applied input predicted from the states (j = 0..Nx-1).
+  const auto applied = [&](int j, MatrixX<W>& Ut, MatrixX<W>& Et) {
+    Ut = GamX.block((j + 1) * nxi + n, 0, m, nu);
+    Et = PhiX.block((j + 1) * nxi + n, 0, m, nxi);
+    if (c.inner_loop) {
+      Ut.noalias() -= c.K_inner * GamX.block(j * nxi, 0, n, nu);
+      Et.noalias() -= c.K_inner * PhiX.block(j * nxi, 0, n, nxi);
+    }
+  };
+  MatrixX<W> Ut, Et, Ut_prev, Et_prev;
   for (int j = 0; j < Ju; ++j) {
     const Eigen::Index r0 = Eigen::Index(j) * m;
-    c.A_qp.block(r0, 0, m, nu) = GamX.block((j + 1) * nxi + n, 0, m, nu);
-    c.E.middleRows(r0, m) = PhiX.block((j + 1) * nxi + n, 0, m, nxi);
-    if (c.inner_loop) {
-      c.A_qp.block(r0, 0, m, nu).noalias() -= c.K_inner * GamX.block(j * nxi, 0, n, nu);
-      c.E.middleRows(r0, m).noalias() -= c.K_inner * PhiX.block(j * nxi, 0, n, nxi);
-    }
+    applied(j, Ut, Et);
+    c.A_qp.block(r0, 0, m, nu) = Ut;
+    c.E.middleRows(r0, m) = Et;
     c.lbA0.segment(r0, m) = c.u_min;
     c.ubA0.segment(r0, m) = c.u_max;
+  }
+  // Applied-input increments, appendix B eqs A.17–A.27 corrected: du_t(k+j) = u_t(k+j) -
+  // u_t(k+j-1) = (Ut_j - Ut_{j-1}) dU + (Et_j - Et_{j-1}) xi for j >= 1 (the printed H_I T
+  // differencing, with the state-dependent part of H_u kept: u_t moves with x after Nu, so
+  // j runs to Nx-1, one horizon throughout, not to Nu-1 as the printed A.18/A.22 rows do).
+  // For j = 0 the previous applied input u_t(k-1) = u(k-1) - K x(k-1) is not a function of
+  // xi = [x(k); u(k-1)]: the row is Ut_0 dU + Et_0 xi - u_t(k-1) and Mpc::step adds
+  // u_t(k-1) to both bounds of this block (the printed f_I = P_I u_t(k-1)).
+  for (int j = 0; j < (dutbox ? N : 0); ++j) {
+    const Eigen::Index r0 = c.nc_u + Eigen::Index(j) * m;
+    applied(j, Ut, Et);
+    c.A_qp.block(r0, 0, m, nu) = Ut;
+    c.E.middleRows(r0, m) = Et;
+    if (j > 0) {
+      c.A_qp.block(r0, 0, m, nu) -= Ut_prev;
+      c.E.middleRows(r0, m) -= Et_prev;
+    }
+    c.lbA0.segment(r0, m) = c.dut_min;
+    c.ubA0.segment(r0, m) = c.dut_max;
+    Ut_prev.swap(Ut);
+    Et_prev.swap(Et);
   }
   // Soft outputs: C_s x(k+i) - s <= y_max and C_s x(k+i) + s >= y_min, i = 1..Nx (two rows,
   // since the slack enters with opposite signs).
   if (soft) {
     const VectorX<W> ymin = pr.y_min.template cast<W>(), ymax = pr.y_max.template cast<W>();
     for (int i = 1; i <= N; ++i) {
-      const Eigen::Index r0 = c.nc_u + 2 * Eigen::Index(i - 1) * q;
+      const Eigen::Index r0 = c.nc_u + c.nc_dut + 2 * Eigen::Index(i - 1) * q;
       const MatrixX<W> CG = Cs * GamX.block(i * nxi, 0, n, nu);
       const MatrixX<W> CP = Cs * PhiX.block(i * nxi, 0, n, nxi);
       c.A_qp.block(r0, 0, q, nu) = CG;
@@ -217,8 +256,8 @@ CondensedMpc<W> condense_in(const MpcProblem<Scalar>& pr) {
 ///
 /// \param problem the model, horizons, weights and constraints (see MpcProblem)
 /// \return the matrices; `InvalidArgument` with a message naming the field to fix (sizes,
-///         Nu > Nx, non-finite entries, empty bound boxes, du = 0 not admissible, bad slack
-///         weights); `NonConvex` when Q, Q_terminal are not semidefinite or R not definite.
+///         Nu > Nx, non-finite entries, empty bound boxes, du = 0 or du_t = 0 not
+///         admissible, dut_min/dut_max without K_inner, bad slack weights); `NonConvex` when Q, Q_terminal are not semidefinite or R not definite.
 /// \note Design time; allocates. A float problem is condensed in double and rounded once.
 ///       Cost: O(Nx² (n+m)² Nu m) for the stacks plus O(Nx p (Nu m)²) for H.
 template <class Scalar>

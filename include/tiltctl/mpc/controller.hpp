@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <string>
 #include <type_traits>
 
@@ -92,10 +93,16 @@ class Mpc {
     shape("u_min", c.u_min.rows(), c.u_min.cols(), c.m, 1);
     shape("u_max", c.u_max.rows(), c.u_max.cols(), c.m, 1);
     shape("K_inner", c.K_inner.rows(), c.K_inner.cols(), c.m, c.n);
+    shape("dut_min", c.dut_min.rows(), c.dut_min.cols(), c.m, 1);
+    shape("dut_max", c.dut_max.rows(), c.dut_max.cols(), c.m, 1);
     shape("Phi", c.Phi.rows(), c.Phi.cols(), NY, nxi);
     shape("G", c.G.rows(), c.G.cols(), NY, Eigen::Index(c.Nu) * c.m);
     if (e.empty() && c.nv < Eigen::Index(c.Nu) * c.m + c.q)
       e = "Mpc: CondensedMpc::nv is smaller than Nu*m + q";
+    if (e.empty() && (c.nc_u < 0 || c.nc_dut < 0 || c.nc_u + c.nc_dut > c.nc ||
+                      (c.nc_dut > 0 && (c.nc_dut < c.m || !c.inner_loop))))
+      e = "Mpc: CondensedMpc::nc_u + nc_dut exceed nc, or applied-increment rows without an "
+          "inner loop";
     if (!e.empty()) return Result<MpcSizes>::failure(Status::InvalidArgument, e);
     const Status st = solver_.setup(c.H, c.A_qp, settings);
     if (st != Status::Ok)
@@ -107,6 +114,12 @@ class Mpc {
     n_ = c.n, m_ = c.m, p_ = c.p, nv_ = c.nv, nc_ = c.nc, nu_ = Eigen::Index(c.Nu) * c.m;
     Nx_ = c.Nx, Nu_ = c.Nu, q_ = c.q;
     inner_loop_ = c.inner_loop;
+    nc_u_ = c.nc_u, dut_ = c.nc_dut > 0;
+    dut_min_ = c.dut_min, dut_max_ = c.dut_max;
+    x_prev_.setZero(n_);
+    ut_prev_.setZero(m_);
+    kx_.setZero(m_);
+    has_x_prev_ = ut_known_ = false;
     F_xi_ = c.F_xi, F_r1_ = c.F_r1, F_r_ = c.F_r, f0_ = c.f0, lb_ = c.lb, ub_ = c.ub;
     E_ = c.E, lbA0_ = c.lbA0, ubA0_ = c.ubA0, K_ = c.K_inner, u_min_ = c.u_min, u_max_ = c.u_max;
     Phi_ = c.Phi, G_ = c.G;
@@ -147,67 +160,35 @@ class Mpc {
   /// \return output().status: Ok, or why the fallback u = clip(u_prev) was applied: the QP's
   ///         Infeasible / MaxIterations / Cycling, or InvalidArgument (not set up, a size that
   ///         does not match, a NaN or inf in x, u_prev or r).
+  /// \note With applied-increment bounds (MpcProblem::dut_min/dut_max) the first row block
+  ///       needs the previous applied input u_t(k-1) = u(k-1) - K_inner x(k-1). This overload
+  ///       takes x(k-1) from the previous call (the x it was given, which the inner loop used at
+  ///       k-1); on the first step after setup() or forget_previous_state(), or after a call
+  ///       whose x was not finite or mis-sized, that block is left unbounded (the blocks of
+  ///       j >= 1 still hold). Pass u_t(k-1) explicitly with the four-argument overload when
+  ///       the inner loop ran on another state estimate or the actuator saturated.
   template <class DX, class DU, class DR>
   Status step(const Eigen::MatrixBase<DX>& x, const Eigen::MatrixBase<DU>& u_prev,
               const Eigen::MatrixBase<DR>& r) noexcept {
-    out_.iterations = 0;
-    out_.objective = Scalar(0);
-    out_.max_slack = Scalar(0);
-    out_.qp_status = Status::InvalidArgument;
-    if (!ready_) {
-      out_.fallback = true;
-      return out_.status = Status::InvalidArgument;
-    }
-    const bool constant_r = r.size() == p_;
-    if (x.size() != n_ || u_prev.size() != m_ || (!constant_r && r.size() != r_.size())) {
-      // Sizes unknown to the caller's vectors: hold the last output, clipped.
-      fallback_from(out_.u, false);
-      return out_.status = Status::InvalidArgument;
-    }
-    bool finite = true;
-    for (Eigen::Index i = 0; i < n_; ++i) {
-      xi_(i) = at(x, i);
-      finite = finite && std::isfinite(xi_(i));
-    }
-    for (Eigen::Index i = 0; i < m_; ++i) {
-      xi_(n_ + i) = at(u_prev, i);
-      finite = finite && std::isfinite(xi_(n_ + i));
-    }
-    for (Eigen::Index i = 0; i < r.size(); ++i) {
-      r_(i) = at(r, i);
-      finite = finite && std::isfinite(r_(i));
-    }
-    if (!finite) {
-      fallback_from(xi_.tail(m_), xi_.head(n_).allFinite());
-      return out_.status = Status::InvalidArgument;
-    }
-    // f = f0 + F_xi xi + F_r r̄  (eq 8.31: f_qp = 2 G'Q̄(Phi xi - r̄), corrected)
-    f_ = f0_;
-    f_.noalias() += F_xi_ * xi_;
-    if (constant_r)
-      f_.noalias() += F_r1_ * r_.head(p_);
-    else
-      f_.noalias() += F_r_ * r_;
-    // Row bounds shifted by the free response (eqs A.16, A.28: bounds - f_u - H_u u(k-1)).
-    lbA_ = lbA0_;
-    lbA_.noalias() -= E_ * xi_;
-    ubA_ = ubA0_;
-    ubA_.noalias() -= E_ * xi_;
-    const Status st = solver_.solve(f_, lb_, ub_, lbA_, ubA_);
-    out_.qp_status = st;
-    out_.iterations = solver_.iterations();
-    if (st != Status::Ok) {
-      fallback_from(xi_.tail(m_), true);
-      return out_.status = st;
-    }
-    // First move only (receding horizon, eq 8.33).
-    out_.du = solver_.x().head(m_);
-    out_.u = xi_.tail(m_) + out_.du;
-    out_.objective = solver_.objective();
-    if (q_ > 0) out_.max_slack = std::max(Scalar(0), solver_.x().tail(q_).maxCoeff());
-    out_.fallback = false;
-    return out_.status = Status::Ok;
+    return step_impl(x, u_prev, r, UtSource::Stored);
   }
+
+  /// \realtime As step(x, u_prev, r), with the previous applied input given.
+  /// \param[in] ut_prev (m) u_t(k-1), the input the actuator received at k-1 (bounds the first
+  ///            block of the applied-increment rows; ignored without dut_min/dut_max)
+  /// \return as the three-argument step(); InvalidArgument also when ut_prev has the wrong
+  ///         size, or (with applied-increment bounds) is not finite.
+  template <class DX, class DU, class DR, class DT>
+  Status step(const Eigen::MatrixBase<DX>& x, const Eigen::MatrixBase<DU>& u_prev,
+              const Eigen::MatrixBase<DR>& r, const Eigen::MatrixBase<DT>& ut_prev) noexcept {
+    if (!ready_ || ut_prev.size() != m_) return step_impl(x, u_prev, r, UtSource::BadSize);
+    for (Eigen::Index i = 0; i < m_; ++i) ut_prev_(i) = at(ut_prev, i);
+    return step_impl(x, u_prev, r, UtSource::Given);
+  }
+
+  /// \realtime Forgets the stored x(k-1), so the next three-argument step() leaves the first
+  /// applied-increment block unbounded (e.g. after a pause of the control loop).
+  void forget_previous_state() noexcept { has_x_prev_ = false; }
 
   /// \realtime The result of the last step().
   const Output& output() const noexcept { return out_; }
@@ -234,6 +215,98 @@ class Mpc {
   bool ready() const noexcept { return ready_; }
 
  private:
+  enum class UtSource { Stored, Given, BadSize };
+
+  template <class DX, class DU, class DR>
+  Status step_impl(const Eigen::MatrixBase<DX>& x, const Eigen::MatrixBase<DU>& u_prev,
+                   const Eigen::MatrixBase<DR>& r, UtSource ut_source) noexcept {
+    out_.iterations = 0;
+    out_.objective = Scalar(0);
+    out_.max_slack = Scalar(0);
+    out_.qp_status = Status::InvalidArgument;
+    ut_known_ = false;
+    if (!ready_) {
+      out_.fallback = true;
+      return out_.status = Status::InvalidArgument;
+    }
+    const bool constant_r = r.size() == p_;
+    if (x.size() != n_ || u_prev.size() != m_ || (!constant_r && r.size() != r_.size()) ||
+        ut_source == UtSource::BadSize) {
+      // Sizes unknown to the caller's vectors: hold the last output, clipped.
+      has_x_prev_ = false;
+      fallback_from(out_.u, false);
+      return out_.status = Status::InvalidArgument;
+    }
+    bool finite = true;
+    for (Eigen::Index i = 0; i < n_; ++i) {
+      xi_(i) = at(x, i);
+      finite = finite && std::isfinite(xi_(i));
+    }
+    for (Eigen::Index i = 0; i < m_; ++i) {
+      xi_(n_ + i) = at(u_prev, i);
+      finite = finite && std::isfinite(xi_(n_ + i));
+    }
+    for (Eigen::Index i = 0; i < r.size(); ++i) {
+      r_(i) = at(r, i);
+      finite = finite && std::isfinite(r_(i));
+    }
+    const bool x_finite = xi_.head(n_).allFinite();
+    if (dut_) {
+      // u_t(k-1): given, or u(k-1) - K x(k-1) from the x of the previous call.
+      if (ut_source == UtSource::Given) {
+        finite = finite && ut_prev_.allFinite();
+      } else if (has_x_prev_) {
+        ut_prev_ = xi_.tail(m_);
+        ut_prev_.noalias() -= K_ * x_prev_;
+      }
+      ut_known_ = (ut_source == UtSource::Given || has_x_prev_) && ut_prev_.allFinite();
+      has_x_prev_ = x_finite;
+      if (x_finite) x_prev_ = xi_.head(n_);
+    }
+    if (!finite) {
+      fallback_from(xi_.tail(m_), x_finite);
+      return out_.status = Status::InvalidArgument;
+    }
+    // f = f0 + F_xi xi + F_r r̄  (eq 8.31: f_qp = 2 G'Q̄(Phi xi - r̄), corrected)
+    f_ = f0_;
+    f_.noalias() += F_xi_ * xi_;
+    if (constant_r)
+      f_.noalias() += F_r1_ * r_.head(p_);
+    else
+      f_.noalias() += F_r_ * r_;
+    // Row bounds shifted by the free response (eqs A.16, A.28: bounds - f_u - H_u u(k-1)).
+    lbA_ = lbA0_;
+    lbA_.noalias() -= E_ * xi_;
+    ubA_ = ubA0_;
+    ubA_.noalias() -= E_ * xi_;
+    if (dut_) {
+      // First applied-increment block: u_t(k) - u_t(k-1), so + u_t(k-1) on both bounds (the
+      // f_I = P_I u_t(k-1) of eqs A.23–A.27); unbounded while u_t(k-1) is unknown.
+      constexpr Scalar inf = std::numeric_limits<Scalar>::infinity();
+      if (ut_known_) {
+        lbA_.segment(nc_u_, m_) += ut_prev_;
+        ubA_.segment(nc_u_, m_) += ut_prev_;
+      } else {
+        lbA_.segment(nc_u_, m_).setConstant(-inf);
+        ubA_.segment(nc_u_, m_).setConstant(inf);
+      }
+    }
+    const Status st = solver_.solve(f_, lb_, ub_, lbA_, ubA_);
+    out_.qp_status = st;
+    out_.iterations = solver_.iterations();
+    if (st != Status::Ok) {
+      fallback_from(xi_.tail(m_), true);
+      return out_.status = st;
+    }
+    // First move only (receding horizon, eq 8.33).
+    out_.du = solver_.x().head(m_);
+    out_.u = xi_.tail(m_) + out_.du;
+    out_.objective = solver_.objective();
+    if (q_ > 0) out_.max_slack = std::max(Scalar(0), solver_.x().tail(q_).maxCoeff());
+    out_.fallback = false;
+    return out_.status = Status::Ok;
+  }
+
   /// Entry i of a row or column vector expression (any expression, linear access or not).
   template <class D>
   static Scalar at(const Eigen::MatrixBase<D>& v, Eigen::Index i) noexcept {
@@ -242,21 +315,32 @@ class Mpc {
 
   /// u = previous input clipped into the admissible box [u_min, u_max] of the applied input,
   /// shifted by +K x when an inner loop adds -K x (so that u_t = u - K x is inside the box).
-  /// Non-finite entries of the previous input are replaced by the box point nearest to 0.
+  /// With applied-increment bounds and u_t(k-1) known, u is first clipped into
+  /// [u_t(k-1) + dut_min, u_t(k-1) + dut_max] + K x (so that u_t(k) - u_t(k-1) is inside the
+  /// increment box) and then into the actuator box, which takes priority where the two do not
+  /// intersect. Non-finite entries of the previous input are replaced by 0 before clipping
+  /// (without increment bounds: the box point nearest to 0).
   template <class D>
   void fallback_from(const Eigen::MatrixBase<D>& u_prev, bool x_finite) noexcept {
     lo_ = u_min_;
     hi_ = u_max_;
-    if (inner_loop_ && x_finite) {
-      lo_.noalias() += K_ * xi_.head(n_);
-      hi_.noalias() += K_ * xi_.head(n_);
+    const bool shifted = inner_loop_ && x_finite;
+    if (shifted) {
+      kx_.noalias() = K_ * xi_.head(n_);
+      lo_ += kx_;
+      hi_ += kx_;
     }
+    const bool increments = dut_ && ut_known_ && shifted;
     for (Eigen::Index i = 0; i < m_; ++i) {
       const Scalar v0 = at(u_prev, i);
       const bool ok = std::isfinite(v0);
-      const Scalar v = ok ? v0 : Scalar(0);
-      const Scalar u = std::min(std::max(v, lo_(i)), hi_(i));
-      out_.du(i) = ok ? u - v : Scalar(0);
+      Scalar u = ok ? v0 : Scalar(0);
+      if (increments) {
+        const Scalar base = ut_prev_(i) + kx_(i);
+        u = std::min(std::max(u, base + dut_min_(i)), base + dut_max_(i));
+      }
+      u = std::min(std::max(u, lo_(i)), hi_(i));
+      out_.du(i) = ok ? u - v0 : Scalar(0);
       out_.u(i) = u;
     }
     out_.fallback = true;
@@ -271,13 +355,18 @@ class Mpc {
   Vector<Scalar, Nc> lbA0_, ubA0_, lbA_, ubA_;
   Matrix<Scalar, Nus, Nxs> K_;
   Vector<Scalar, Nus> u_min_, u_max_, lo_, hi_;
+  Vector<Scalar, Nus> dut_min_, dut_max_, ut_prev_, kx_;  // applied increments, u_t(k-1), K x
   Vector<Scalar, Nxi> xi_;
+  Vector<Scalar, Nxs> x_prev_;  // x(k-1) of the previous step (applied-increment rows)
   VectorX<Scalar> r_;        // (Nx·p) the reference of the last step
   MatrixX<Scalar> Phi_, G_;  // predictions only (predicted_outputs)
   Output out_;
-  Eigen::Index n_ = 0, m_ = 0, p_ = 0, nv_ = 0, nc_ = 0, nu_ = 0, q_ = 0;
+  Eigen::Index n_ = 0, m_ = 0, p_ = 0, nv_ = 0, nc_ = 0, nu_ = 0, q_ = 0, nc_u_ = 0;
   int Nx_ = 0, Nu_ = 0;
   bool inner_loop_ = false;
+  bool dut_ = false;         // applied-increment rows present
+  bool has_x_prev_ = false;  // x_prev_ holds the x of the previous step
+  bool ut_known_ = false;    // ut_prev_ holds u_t(k-1) for this step
   bool ready_ = false;
 };
 

@@ -25,7 +25,8 @@ struct MpcOutput {
   Status qp_status = Status::InvalidArgument;
   /// Active-set iterations of the QP solve (0 when it was not called).
   int iterations = 0;
-  /// True when u is the fallback: u(k-1) clipped into the admissible input box.
+  /// True when u is the fallback: u(k-1) clipped into the admissible input box (and, with
+  /// applied-increment bounds, first into the box around the previous applied input).
   bool fallback = true;
   /// QP objective 1/2 z'Hz + f'z at the solution (the cost J minus a term independent of dU).
   Scalar objective = Scalar(0);

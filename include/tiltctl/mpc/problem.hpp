@@ -37,7 +37,10 @@ namespace tiltctl::mpc {
 /// decision variable); u_min <= u_t(k+j) <= u_max (j < Nu without an inner loop, j < Nx with
 /// one, since u_t then keeps moving after the last increment); and, when y_min/y_max are
 /// given, y_min - s <= C_soft x(k+i) <= y_max + s, s >= 0 (i = 1..Nx; one slack per softened
-/// output, shared along the horizon).
+/// output, shared along the horizon). With an inner loop, optionally also
+/// dut_min <= u_t(k+j) - u_t(k+j-1) <= dut_max on the increments of the applied input
+/// (appendix B, eqs A.17–A.27 corrected), j = 0..Nx-1: after the control horizon u is held
+/// but u_t = u - K_inner x keeps changing with the predicted state.
 ///
 /// Empty vectors/matrices mean "not used". Entries of bounds may be +-infinity.
 /// \tparam Scalar float or double (a float problem is condensed in double, see condense()).
@@ -59,6 +62,11 @@ struct MpcProblem {
   VectorX<Scalar> u_min, u_max;    ///< (m) bounds on the applied input u_t (both or neither)
   VectorX<Scalar> du_min, du_max;  ///< (m) bounds on du, du_min <= 0 <= du_max (both or neither)
   MatrixX<Scalar> K_inner;         ///< (m×n) inner-loop gain, u_t = u - K_inner x (appendix B)
+  /// (m) bounds on the applied-input increments u_t(k+j) - u_t(k+j-1), j = 0..Nx-1 (appendix B,
+  /// eqs A.17–A.27); both or neither, dut_min <= dut_max, +-inf allowed. Only with K_inner
+  /// (without an inner loop u_t = u and these are du_min/du_max). The row of j = 0 needs the
+  /// previous applied input u_t(k-1): see Mpc::step.
+  VectorX<Scalar> dut_min, dut_max;
   /// (q×n) softened outputs (empty: q = p and C_soft = C). Only used with y_min/y_max.
   MatrixX<Scalar> C_soft;
   VectorX<Scalar> y_min, y_max;    ///< (q) soft output bounds (both or neither); +-inf allowed
@@ -138,6 +146,20 @@ std::string check_mpc_problem(const MpcProblem<Scalar>& pr) {
   if (pr.K_inner.size() > 0) {
     if (!(e = check_size("K_inner", pr.K_inner, m, n, "u_t = u - K_inner x")).empty()) return e;
     if (!(e = check_finite("K_inner", pr.K_inner)).empty()) return e;
+  }
+  if (pr.dut_min.size() > 0 || pr.dut_max.size() > 0) {
+    if (pr.K_inner.size() == 0)
+      return "dut_min/dut_max bound the increments of the applied input u_t = u - K_inner x, "
+             "but K_inner is empty: without an inner loop u_t = u, so use du_min/du_max instead";
+    if (!(e = check_pair("dut_min", "dut_max", pr.dut_min, pr.dut_max, m)).empty()) return e;
+    for (Eigen::Index i = 0; i < m; ++i) {
+      if (pr.dut_min(i) > Scalar(0) || pr.dut_max(i) < Scalar(0))
+        return format(
+            "dut_min(%ld) = %g, dut_max(%ld) = %g: a zero applied-input increment must be "
+            "admissible, otherwise no equilibrium satisfies the bounds",
+            static_cast<long>(i), static_cast<double>(pr.dut_min(i)), static_cast<long>(i),
+            static_cast<double>(pr.dut_max(i)));
+    }
   }
   if (pr.y_min.size() > 0 || pr.y_max.size() > 0) {
     const Eigen::Index q = pr.C_soft.size() > 0 ? pr.C_soft.rows() : p;
