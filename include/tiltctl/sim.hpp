@@ -1,7 +1,12 @@
 #pragma once
 
 /// \file
-/// sim: fixed-step integration for closed-loop simulation (RK4 with sub-steps per control
-/// sample).
+/// sim: closed-loop simulation building blocks: fixed-step integration (RK4 with sub-steps per
+/// control sample), a deterministic random generator, sensor and actuator models, and metrics
+/// of the resulting traces (docs/sim.md).
 
+#include "tiltctl/sim/actuators.hpp"
+#include "tiltctl/sim/metrics.hpp"
+#include "tiltctl/sim/random.hpp"
 #include "tiltctl/sim/rk4.hpp"
+#include "tiltctl/sim/sensors.hpp"

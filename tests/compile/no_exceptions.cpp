@@ -129,6 +129,15 @@ int main() {
                Eigen::Matrix<double, 1, 1>(0.0)) != tiltctl::Status::Ok ||
       mpc.output().fallback)
     return 27;
+  // The §8.5.2 bench experiment, briefly, and a refused one.
+  tiltctl::bench::ExperimentSpec experiment;
+  experiment.duration = 0.2;
+  experiment.theta2_reference = {{0.0, 0.35}};
+  const auto run = tiltctl::bench::run_experiment(experiment);
+  if (!run.ok() || run.value().metrics.samples != 10 || run.value().metrics.qp_failures != 0)
+    return 28;
+  experiment.Ts = -1;
+  if (tiltctl::bench::run_experiment(experiment).ok()) return 29;
   // A refusal travels as a value, not an exception.
   const auto bad =
       tiltctl::solve_dare(Eigen::Matrix2d::Identity(), Eigen::Vector2d::Zero(),

@@ -140,6 +140,17 @@ BenchParameters<Scalar> lqt_design_parameters() {
   return p;
 }
 
+/// The same set with servos `speed` times faster (ωn scaled, ζ kept): ωn² ← s² ωn²,
+/// 2ζωn ← s 2ζωn. For "what if the servo were faster/slower" studies.
+template <class Scalar>
+BenchParameters<Scalar> with_servo_speed(BenchParameters<Scalar> p, Scalar speed) {
+  for (auto& s : p.servo) {
+    s.wn2 *= speed * speed;
+    s.two_zeta_wn *= speed;
+  }
+  return p;
+}
+
 /// Static ESC fit of motor i (0 or 1), second order (eqs 6.2, 6.3): thrust [N] of the pulse
 /// in % of the 3333 µs ESC period, valid on the identified 1000–1700 µs (30–51 %).
 template <class Scalar = double>
