@@ -3,7 +3,7 @@
 #   1. the Release build: unit tests, no-allocation tests, header and -fno-exceptions checks,
 #      install/find_package test, CLI tests, benchmark smoke runs (ctest);
 #   2. the module tests built with -fsanitize=address,undefined and Eigen's assertions, for every
-#      module with run-time code or parsers (control, dynamics, mpc, io, qp, sim); core's
+#      module with run-time code or parsers (control, dynamics, mpc, io, qp, bench, sim); core's
 #      design-time checks and the no-allocation tests run in step 1 only, to keep CI within
 #      its 30-minute budget on 2 cores;
 #   3. every libFuzzer target for FUZZ_SECONDS each (default 20).
@@ -31,7 +31,7 @@ san="-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-poin
 cmake -S . -B build-sanitize -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG="-O1 -g1" \
   -DCMAKE_CXX_FLAGS="$san" -DCMAKE_EXE_LINKER_FLAGS="$san" \
   -DTILTCTL_BUILD_EXAMPLES=OFF -DTILTCTL_BUILD_BENCHMARKS=OFF -DTILTCTL_INSTALL=OFF \
-  -DTILTCTL_COMPILE_CHECKS=OFF -DTILTCTL_TEST_MODULES="dynamics;control;mpc;io;qp;sim"
+  -DTILTCTL_COMPILE_CHECKS=OFF -DTILTCTL_TEST_MODULES="dynamics;control;mpc;io;qp;bench;sim"
 cmake --build build-sanitize -j "$jobs"
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
   ctest --test-dir build-sanitize -j "$jobs" --output-on-failure

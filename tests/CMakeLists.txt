@@ -9,7 +9,7 @@ target_compile_definitions(tiltctl_test_support INTERFACE
 
 # Which test executables to build: every module, plus "runtime" (the no-allocation tests).
 # scripts/test.sh's sanitizer build narrows the list to keep CI within its time budget.
-set(TILTCTL_TEST_MODULES "runtime;core;dynamics;control;mpc;io;qp;sim" CACHE STRING
+set(TILTCTL_TEST_MODULES "runtime;core;dynamics;control;mpc;io;qp;bench;sim" CACHE STRING
     "Test executables to build (modules of include/tiltctl, and runtime)")
 
 # Run-time steps may not allocate: Eigen's malloc check plus a global operator-new counter.
@@ -28,8 +28,8 @@ foreach(module IN LISTS TILTCTL_TEST_MODULES)
     continue()
   endif()
   file(GLOB _srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/test_*.cpp)
-  if(NOT TARGET tiltctl::vehicle_io)  # vehicle files need toml++
-    list(FILTER _srcs EXCLUDE REGEX "/test_vehicle_file\\.cpp$")
+  if(NOT TARGET tiltctl::vehicle_io)  # vehicle and experiment files need toml++
+    list(FILTER _srcs EXCLUDE REGEX "/test_(vehicle|experiment)_file\\.cpp$")
   endif()
   if(_srcs)
     tiltctl_add_test(tiltctl_${module}_tests ${_srcs})
@@ -59,7 +59,7 @@ if(TILTCTL_COMPILE_CHECKS)
   file(GLOB_RECURSE _public_headers CONFIGURE_DEPENDS RELATIVE ${PROJECT_SOURCE_DIR}/include
        ${PROJECT_SOURCE_DIR}/include/tiltctl/*.hpp)
   # The toml++ headers of tiltctl::vehicle_io are checked on their own, against that target.
-  set(_toml_regex "^tiltctl/io/(vehicle_file|detail/toml_reader)\\.hpp$")
+  set(_toml_regex "^tiltctl/io/(vehicle_file|experiment_file|detail/toml_reader)\\.hpp$")
   set(_toml_headers ${_public_headers})
   list(FILTER _toml_headers INCLUDE REGEX "${_toml_regex}")
   list(FILTER _public_headers EXCLUDE REGEX "${_toml_regex}")

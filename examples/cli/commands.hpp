@@ -23,4 +23,12 @@ void add_qp_command(CLI::App& app, Runner& run);
 /// effectiveness, rank and hover trim of a vehicle file (cmd_vehicle.cpp).
 void add_vehicle_command(CLI::App& app, Runner& run);
 
+/// `tiltctl simulate FILE.toml [--json] [--out DIR]`: runs the closed-loop experiment of an
+/// experiment file on the simulated bench; CSV, PNG plots and metrics (cmd_simulate.cpp).
+void add_simulate_command(CLI::App& app, Runner& run);
+
+/// `tiltctl sweep FILE.toml [--json] [--out DIR] [--threads N]`: the experiment rerun on the
+/// robustness cases (plant variants); table, CSV and Markdown (cmd_simulate.cpp).
+void add_sweep_command(CLI::App& app, Runner& run);
+
 }  // namespace tiltctl_cli

@@ -17,6 +17,8 @@ int main(int argc, char** argv) {
   tiltctl_cli::Runner run;
   tiltctl_cli::add_qp_command(app, run);
   tiltctl_cli::add_vehicle_command(app, run);
+  tiltctl_cli::add_simulate_command(app, run);
+  tiltctl_cli::add_sweep_command(app, run);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

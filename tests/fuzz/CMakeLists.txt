@@ -34,13 +34,13 @@ file(GLOB _fuzz_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_*.cpp
 set(_fuzz_targets)
 foreach(_src IN LISTS _fuzz_sources)
   get_filename_component(_name ${_src} NAME_WE)  # fuzz_<name>
-  if(_name STREQUAL "fuzz_vehicle_file" AND NOT TARGET tiltctl::vehicle_io)
+  if(_name MATCHES "^fuzz_(vehicle|experiment)_file$" AND NOT TARGET tiltctl::vehicle_io)
     message(STATUS "tiltctl: skipping ${_name} (needs toml++)")
     continue()
   endif()
   add_executable(${_name} ${_src})
   target_link_libraries(${_name} PRIVATE tiltctl::tiltctl)
-  if(_name STREQUAL "fuzz_vehicle_file")
+  if(_name MATCHES "^fuzz_(vehicle|experiment)_file$")
     target_link_libraries(${_name} PRIVATE tiltctl::vehicle_io)
   endif()
   # -O1 -g after any CMAKE_BUILD_TYPE flags, so it wins; asserts stay on unless NDEBUG is set.
