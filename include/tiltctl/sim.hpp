@@ -6,6 +6,7 @@
 /// of the resulting traces (docs/sim.md).
 
 #include "tiltctl/sim/actuators.hpp"
+#include "tiltctl/sim/closed_loop.hpp"
 #include "tiltctl/sim/metrics.hpp"
 #include "tiltctl/sim/random.hpp"
 #include "tiltctl/sim/rk4.hpp"

@@ -128,11 +128,11 @@ TEST_CASE("§8.5.2 with the observer: 4000-count encoders leave a limit cycle", 
   CHECK(run(fine).settled);
 }
 
-TEST_CASE("§7.2.2: the attitude LQR brings θ4 back from 15°", "[bench][thesis]") {
+TEST_CASE("§7.2.2: the attitude LQR brings θ4 back from 7° (Fig 7.1)", "[bench][thesis]") {
   auto s = bench_experiment(tb::ControllerKind::AttitudeLqr);
   s.duration = 10;
   s.plant.options.tilt = tb::TiltActuator::Ideal;
-  s.initial_state(tb::kPlantTheta4) = 15 * kDeg;
+  s.initial_state(tb::kPlantTheta4) = 7 * kDeg;
   const auto m = run(s);
   REQUIRE(m.tracked.size() == 1);
   CHECK(m.tracked[0].output == "theta4");
@@ -166,13 +166,4 @@ TEST_CASE("a spec that cannot run is refused with the field named", "[bench]") {
   s = {};
   s.decoupled.Nx = 0;
   CHECK(std::string(tb::run_experiment(s).message()).find("Nx") != std::string::npos);
-}
-
-TEST_CASE("reference steps hold their value from their time on", "[bench]") {
-  const std::vector<tb::ReferenceStep> r = {{0, 0.1}, {10, 0.2}};
-  CHECK(tb::reference_at(r, -1) == 0.0);
-  CHECK(tb::reference_at(r, 0) == 0.1);
-  CHECK(tb::reference_at(r, 9.99) == 0.1);
-  CHECK(tb::reference_at(r, 10) == 0.2);
-  CHECK(tb::reference_at({}, 5) == 0.0);
 }

@@ -518,7 +518,8 @@ TEST_CASE("experiment files: ranges, types and structure are checked", "[io][exp
       {v + "prediction = \"eq8_16\"\n",
        "10:14: key \"controller.prediction\": must be \"eq8_14\" or \"eq8_10\", found \"eq8_16\""},
       {v + "state = \"estimated\"\n",
-       "10:9: key \"controller.state\": must be \"observer\" or \"measured\", found \"estimated\""},
+       "10:9: key \"controller.state\": must be \"observer\", \"observer_predictor\" or "
+       "\"measured\", found \"estimated\""},
       {exp_with("type = \"decoupled\"", "type = \"lqt_fixed\"\nR = [1, 1, 0.2, 0.2]"),
        "10:5: key \"controller.R\": expected an array of 2 numbers, found 4 entries"},
       {exp_with("type = \"decoupled\"", "type = \"lqt_tilt\"\nmpc_Q = [1, 1]"),
@@ -662,5 +663,19 @@ TEST_CASE("experiment files: the thesis reproduction files say what their commen
     CHECK(full.value().decoupled.Nu == 6);
     REQUIRE(full.value().theta1_reference.size() == 2);
     CHECK(full.value().theta1_reference[1].t == 10.0);
+  }
+}
+
+TEST_CASE("experiment files: the decoupled controller's three state sources",
+          "[io][experiment_file]") {
+  const std::pair<const char*, tiltctl::bench::StateSource> sources[] = {
+      {"observer", tiltctl::bench::StateSource::Observer},
+      {"observer_predictor", tiltctl::bench::StateSource::ObserverPredictor},
+      {"measured", tiltctl::bench::StateSource::Measured}};
+  for (const auto& [name, source] : sources) {
+    const auto r = exp_parse(std::string(kExpValid) + "state = \"" + name + "\"\n");
+    INFO(r.message());
+    REQUIRE(r.ok());
+    CHECK(r.value().decoupled.state == source);
   }
 }

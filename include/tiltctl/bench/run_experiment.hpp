@@ -16,9 +16,9 @@
 #include <vector>
 
 #include "tiltctl/bench/experiment.hpp"
+#include "tiltctl/sim/closed_loop.hpp"
 #include "tiltctl/sim/metrics.hpp"
 #include "tiltctl/sim/random.hpp"
-#include "tiltctl/sim/rk4.hpp"
 #include "tiltctl/sim/sensors.hpp"
 
 namespace tiltctl::bench {
@@ -288,13 +288,12 @@ inline Result<ExperimentResult> run_experiment(const ExperimentSpec& spec) {
   PlantVector<double> x = spec.initial_state;
   BenchCommand<double> held = hover_command(plant);  // what the ideal tilts last received
   int invalid = 0;
-  bool diverged = false;
-  for (int k = 0; k < planned; ++k) {
-    const double t = k * spec.Ts;
+  // One sample: sensors, the (timed) controller step, the record; the loop integrates after.
+  auto sample = [&](int, double t, const PlantVector<double>& xs, BenchCommand<double>& u) {
     BenchMeasurement<double> m;
-    m.y = detail::read_bench_sensors(sens, x, spec.Ts);
+    m.y = detail::read_bench_sensors(sens, xs, spec.Ts);
     if (servo) {
-      m.tilt_state << x(kPlantAlpha1), x(kPlantAlpha1Dot), x(kPlantAlpha2), x(kPlantAlpha2Dot);
+      m.tilt_state << xs(kPlantAlpha1), xs(kPlantAlpha1Dot), xs(kPlantAlpha2), xs(kPlantAlpha2Dot);
     } else {
       const BenchCommand<double> a = limited_command(plant, held);
       m.tilt_state << a(2), 0.0, a(3), 0.0;
@@ -305,11 +304,11 @@ inline Result<ExperimentResult> run_experiment(const ExperimentSpec& spec) {
     const ControlReport<double> rep = ctrl.step(m, r);
     const auto t1 = std::chrono::steady_clock::now();
     invalid += rep.status == Status::InvalidArgument;
-    held = rep.u;
+    held = u = rep.u;
 
     Vector<double, 6> joints;
-    joints << x(kPlantTheta1), x(kPlantTheta2), x(kPlantTheta4), x(kPlantTheta1Dot),
-        x(kPlantTheta2Dot), x(kPlantTheta4Dot);
+    joints << xs(kPlantTheta1), xs(kPlantTheta2), xs(kPlantTheta4), xs(kPlantTheta1Dot),
+        xs(kPlantTheta2Dot), xs(kPlantTheta4Dot);
     const BenchCommand<double> applied = limited_command(plant, rep.u);
     tr.t.push_back(t);
     tr.theta1_ref.push_back(r.theta1);
@@ -318,20 +317,18 @@ inline Result<ExperimentResult> run_experiment(const ExperimentSpec& spec) {
     tr.measured.push_back(m.y);
     tr.command.push_back(rep.u);
     tr.applied.push_back(applied);
-    tr.tilt.push_back(servo ? Vector<double, 2>(x(kPlantAlpha1), x(kPlantAlpha2))
+    tr.tilt.push_back(servo ? Vector<double, 2>(xs(kPlantAlpha1), xs(kPlantAlpha2))
                             : Vector<double, 2>(applied(2), applied(3)));
     tr.qp_iterations.push_back(rep.qp_iterations);
     tr.fallback.push_back(rep.fallback ? 1 : 0);
     tr.step_time_us.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
-
-    auto rhs = [&](double, const PlantVector<double>& s, PlantVector<double>& ds) noexcept {
-      plant_rhs(plant, s, rep.u, ds);
-    };
-    if (sim::rk4_sample(rhs, t, spec.Ts, spec.substeps, x) != spec.substeps) {
-      diverged = true;
-      break;
-    }
-  }
+    return true;
+  };
+  auto rhs = [&](const PlantVector<double>& xs, const BenchCommand<double>& u,
+                 PlantVector<double>& ds) noexcept { plant_rhs(plant, xs, u, ds); };
+  const sim::ClosedLoopRun run =
+      sim::run_closed_loop<BenchCommand<double>>(rhs, sample, x, spec.Ts, spec.substeps, planned);
+  const bool diverged = run.diverged;
   res.metrics = detail::experiment_metrics(spec, tr, planned, ctrl.tilt_min, ctrl.tilt_max);
   res.metrics.invalid_measurements = invalid;
   res.metrics.diverged = diverged;

@@ -39,8 +39,8 @@
 /// # decoupled: attitude_Q [2], attitude_R [2], altitude_Q [3], altitude_R [2],
 /// #   prediction = "eq8_14" | "eq8_10", mpc_Q [2], mpc_R [2], horizon (1..500),
 /// #   control_horizon (1..horizon), tilt_min_deg < tilt_max_deg (each in [-90, 90]),
-/// #   tilt_rate_max_deg (> 0, per sample), state = "observer" | "measured",
-/// #   observer_Q [10], observer_R [6]
+/// #   tilt_rate_max_deg (> 0, per sample),
+/// #   state = "observer" | "observer_predictor" | "measured", observer_Q [10], observer_R [6]
 /// # Q entries finite and >= 0, R entries finite and > 0; defaults: bench/lqt_controllers.hpp,
 /// # bench/decoupled_controller.hpp (§7.2.2, §7.3.3, §8.5.2).
 ///
@@ -602,10 +602,11 @@ inline bool read_decoupled_keys(ExperimentTable& c, bench::DecoupledDesign& d) {
                  {"eq8_10", bench::LateralPrediction::WithoutTiltDynamics}},
                 false) ||
       !c.weights("mpc_Q", d.mpc_Q, 2, false) || !c.weights("mpc_R", d.mpc_R, 2, true) ||
-      !c.choice(
-          "state", d.state,
-          {{"observer", bench::StateSource::Observer}, {"measured", bench::StateSource::Measured}},
-          false) ||
+      !c.choice("state", d.state,
+                {{"observer", bench::StateSource::Observer},
+                 {"observer_predictor", bench::StateSource::ObserverPredictor},
+                 {"measured", bench::StateSource::Measured}},
+                false) ||
       !c.weights("observer_Q", d.observer_Q, 10, false) ||
       !c.weights("observer_R", d.observer_R, 6, true)) {
     return false;
