@@ -477,7 +477,7 @@ TEST_CASE("experiment files: ranges, types and structure are checked", "[io][exp
       {exp_with("parameters = \"identified\"", "parameters = \"identified\"\nf_max = [2.0, 0.1]"),
        "7:9: key \"plant.f_max\": motor 2: f_min = "},
       {exp_with("parameters = \"identified\"", "parameters = \"identified\"\nalpha_max_deg = -1.0"),
-       "7:17: key \"plant.alpha_max_deg\": the tilt excursion [0, -1] deg is empty"},
+       "7:17: key \"plant.alpha_max_deg\": the tilt excursion [0, -1] deg form an empty interval"},
       {exp_with("parameters = \"identified\"",
                 "parameters = \"identified\"\nalpha_min_deg = -95.0"),
        "7:17: key \"plant.alpha_min_deg\": value -95 must be in [-90, 90] [deg]"},
@@ -512,7 +512,8 @@ TEST_CASE("experiment files: ranges, types and structure are checked", "[io][exp
       {v + "control_horizon = 0\n",
        "10:19: key \"controller.control_horizon\": value 0 must be in [1, 500]"},
       {v + "tilt_min_deg = 25.0\n",
-       "10:16: key \"controller.tilt_min_deg\": the tilt limits [25, 20.002] deg are empty"},
+       "10:16: key \"controller.tilt_min_deg\": the tilt limits [25, 20.002] deg form an empty "
+       "interval"},
       {v + "tilt_rate_max_deg = 0\n",
        "10:21: key \"controller.tilt_rate_max_deg\": value 0 must be > 0 [deg]"},
       {v + "prediction = \"eq8_16\"\n",
@@ -633,11 +634,12 @@ TEST_CASE("experiment files: the thesis reproduction files say what their commen
     CHECK(s.design_parameters.b2 == design.b2);
     CHECK(s.design_parameters.a41 == design.a41);
   }
-  SECTION("§7.2.2 starts 15° off; §8.5.1 uses eq 8.10, measured states, Q [5 0.01], 12/6") {
+  SECTION(
+      "§7.2.2 starts 7° off (Fig 7.1); §8.5.1 uses eq 8.10, measured states, Q [5 0.01], 12/6") {
     const auto att =
         tiltctl::io::read_experiment_file(exp_reproduction("sec7_2_2_attitude_lqr.toml"));
     REQUIRE(att.ok());
-    CHECK(att.value().initial_state(tiltctl::bench::kPlantTheta4) == Approx(exp_rad(15.0)));
+    CHECK(att.value().initial_state(tiltctl::bench::kPlantTheta4) == Approx(exp_rad(7.0)));
     CHECK(att.value().theta1_reference.empty());
     for (const char* f : {"sec8_5_1_case1.toml", "sec8_5_1_case2.toml", "sec8_5_1_case3.toml"}) {
       INFO(f);

@@ -194,6 +194,24 @@ class ExperimentTable {
     return true;
   }
 
+  /// Two angles in degrees within `range_deg` that must form a non-empty interval lo < hi
+  /// (either key may be left out and keep its default); stored in radians. `what` names the
+  /// interval in the message, e.g. "the tilt limits".
+  bool degree_interval(std::string_view lo_name, double& lo, std::string_view hi_name, double& hi,
+                       const ExperimentRange& range_deg, const char* what) {
+    const std::string lo_give = std::string("the lower end of ") + what + " in deg";
+    const std::string hi_give = std::string("the upper end of ") + what + " in deg";
+    if (!degrees(lo_name, lo, range_deg, false, lo_give) ||
+        !degrees(hi_name, hi, range_deg, false, hi_give))
+      return false;
+    if (lo < hi) return true;
+    return fail(has(hi_name) ? hi_name : lo_name,
+                tiltctl::detail::format("%s [%g, %g] deg form an empty interval; give %.*s < %.*s",
+                                        what, lo / kExperimentRadPerDeg, hi / kExperimentRadPerDeg,
+                                        static_cast<int>(lo_name.size()), lo_name.data(),
+                                        static_cast<int>(hi_name.size()), hi_name.data()));
+  }
+
   /// A TOML integer in [min, max].
   bool integer(std::string_view name, std::int64_t& value, std::int64_t min, std::int64_t max,
                bool required, const std::string& give) {
@@ -472,19 +490,9 @@ inline bool read_plant_table(TomlFieldReader& rd, const toml::table& t,
     }
   }
   const R excursion = R::closed(-90.0, 90.0, "deg");
-  if (!p.degrees("alpha_min_deg", b.alpha_min, excursion, false,
-                 "the lower tilt excursion in deg") ||
-      !p.degrees("alpha_max_deg", b.alpha_max, excursion, false,
-                 "the upper tilt excursion in deg")) {
+  if (!p.degree_interval("alpha_min_deg", b.alpha_min, "alpha_max_deg", b.alpha_max, excursion,
+                         "the tilt excursion"))
     return false;
-  }
-  if (!(b.alpha_min < b.alpha_max)) {
-    return p.fail(p.has("alpha_max_deg") ? "alpha_max_deg" : "alpha_min_deg",
-                  tiltctl::detail::format("the tilt excursion [%g, %g] deg is empty; give "
-                                          "alpha_min_deg < alpha_max_deg",
-                                          b.alpha_min / kExperimentRadPerDeg,
-                                          b.alpha_max / kExperimentRadPerDeg));
-  }
   return true;
 }
 
@@ -627,17 +635,9 @@ inline bool read_decoupled_keys(ExperimentTable& c, bench::DecoupledDesign& d) {
   d.Nx = static_cast<int>(horizon);
   d.Nu = static_cast<int>(control_horizon);
   const ExperimentRange tilt = ExperimentRange::closed(-90.0, 90.0, "deg");
-  if (!c.degrees("tilt_min_deg", d.alpha_min, tilt, false, "the MPC's lower tilt limit in deg") ||
-      !c.degrees("tilt_max_deg", d.alpha_max, tilt, false, "the MPC's upper tilt limit in deg")) {
+  if (!c.degree_interval("tilt_min_deg", d.alpha_min, "tilt_max_deg", d.alpha_max, tilt,
+                         "the tilt limits"))
     return false;
-  }
-  if (!(d.alpha_min < d.alpha_max)) {
-    return c.fail(c.has("tilt_max_deg") ? "tilt_max_deg" : "tilt_min_deg",
-                  tiltctl::detail::format("the tilt limits [%g, %g] deg are empty; give "
-                                          "tilt_min_deg < tilt_max_deg",
-                                          d.alpha_min / kExperimentRadPerDeg,
-                                          d.alpha_max / kExperimentRadPerDeg));
-  }
   return c.degrees("tilt_rate_max_deg", d.dalpha_max, ExperimentRange::positive("deg"), false,
                    "the largest tilt change per sample in deg, > 0 (default unlimited)");
 }
