@@ -12,6 +12,7 @@
 #include <tiltctl/io/qp_file.hpp>
 #include <tiltctl/qp.hpp>
 
+#include "cli_output.hpp"
 #include "commands.hpp"
 
 namespace tiltctl_cli {
@@ -22,14 +23,6 @@ struct QpOptions {
   bool json = false;
   int max_iterations = 10000;
 };
-
-/// %.17g, or null for a non-finite value (JSON has no inf/nan).
-std::string json_number(double v) {
-  if (!std::isfinite(v)) return "null";
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.17g", v);
-  return buf;
-}
 
 int run_qp(const QpOptions& opt) {
   const auto file = tiltctl::io::read_qp<double>(opt.file);

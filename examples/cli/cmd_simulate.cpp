@@ -14,10 +14,8 @@
 // naming the file, line and key).
 
 #include <algorithm>
-#include <cerrno>
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <memory>
@@ -26,12 +24,11 @@
 #include <thread>
 #include <vector>
 
-#include <unistd.h>
-
 #include <tiltctl/bench/robustness.hpp>
 #include <tiltctl/bench/run_experiment.hpp>
 #include <tiltctl/io/experiment_file.hpp>
 
+#include "cli_output.hpp"
 #include "commands.hpp"
 
 namespace tiltctl_cli {
@@ -58,33 +55,6 @@ struct SweepOptions {
 
 // ---- formatting ------------------------------------------------------------------------------
 
-/// %.17g, or null for a non-finite value (JSON has no inf/nan).
-std::string sim_json_number(double v) {
-  if (!std::isfinite(v)) return "null";
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.17g", v);
-  return buf;
-}
-
-/// A JSON string: quotes, backslashes and control bytes escaped.
-std::string sim_json_string(const std::string& s) {
-  std::string out = "\"";
-  for (const char ch : s) {
-    const auto c = static_cast<unsigned char>(ch);
-    if (c == '"' || c == '\\') {
-      out += '\\';
-      out += ch;
-    } else if (c < 0x20) {
-      char buf[8];
-      std::snprintf(buf, sizeof buf, "\\u%04x", static_cast<unsigned>(c));
-      out += buf;
-    } else {
-      out += ch;
-    }
-  }
-  return out + '"';
-}
-
 /// A number for the text tables: %.4g, "-" for NaN. Magnitudes below 1e-9 print as 0: in
 /// degrees they are the rounding noise of the QP (tilts of -1e-14 deg at a 0 deg bound); the
 /// JSON and CSV outputs keep every digit.
@@ -96,40 +66,6 @@ std::string sim_text_number(double v, const char* fmt = "%.4g") {
   return buf;
 }
 
-/// A CSV field, quoted when it holds a comma, a quote or a line break (RFC 4180).
-std::string sim_csv_field(const std::string& s) {
-  if (s.find_first_of(",\"\r\n") == std::string::npos) return s;
-  std::string out = "\"";
-  for (const char c : s) {
-    out += c;
-    if (c == '"') out += '"';
-  }
-  return out + '"';
-}
-
-/// `s` as a gnuplot single-quoted string ('' stands for ').
-std::string sim_gnuplot_quote(const std::string& s) {
-  std::string out = "'";
-  for (const char c : s) {
-    out += c;
-    if (c == '\'') out += '\'';
-  }
-  return out + "'";
-}
-
-/// `s` in single quotes for /bin/sh.
-std::string sim_shell_quote(const std::string& s) {
-  std::string out = "'";
-  for (const char c : s) {
-    if (c == '\'') {
-      out += "'\\''";
-    } else {
-      out += c;
-    }
-  }
-  return out + "'";
-}
-
 // ---- output files ----------------------------------------------------------------------------
 
 /// Creates `dir` and its parents; "" or the error.
@@ -138,16 +74,6 @@ std::string sim_make_directory(const std::string& dir) {
   std::filesystem::create_directories(dir, ec);
   if (ec) return "--out " + dir + ": cannot create the directory (" + ec.message() + ")";
   if (!std::filesystem::is_directory(dir, ec)) return "--out " + dir + ": is not a directory";
-  return {};
-}
-
-/// Writes `text` to `path`; "" or the error.
-std::string sim_write_file(const std::string& path, const std::string& text) {
-  std::FILE* f = std::fopen(path.c_str(), "wb");
-  if (f == nullptr) return path + ": cannot write (" + std::strerror(errno) + ")";
-  const bool written = std::fwrite(text.data(), 1, text.size(), f) == text.size();
-  const bool closed = std::fclose(f) == 0;
-  if (!written || !closed) return path + ": cannot write (" + std::strerror(errno) + ")";
   return {};
 }
 
@@ -237,16 +163,15 @@ std::string trace_csv(const tiltctl::bench::ExperimentTrace& tr) {
 /// `plot` clause for one trace column.
 std::string plot_column(const std::string& csv, const char* column, const char* style,
                         const std::string& title) {
-  return sim_gnuplot_quote(csv) + " skip 1 using 1:" + std::to_string(trace_column(column)) +
-         " with lines " + style + " title " + sim_gnuplot_quote(title);
+  return gnuplot_quote(csv) + " skip 1 using 1:" + std::to_string(trace_column(column)) +
+         " with lines " + style + " title " + gnuplot_quote(title);
 }
 
 /// A horizontal line at `value`.
 std::string plot_level(double value, const char* style, const std::string& title) {
   char buf[48];
   std::snprintf(buf, sizeof buf, "(%.9g) with lines ", value);
-  return buf + std::string(style) +
-         (title.empty() ? " notitle" : " title " + sim_gnuplot_quote(title));
+  return buf + std::string(style) + (title.empty() ? " notitle" : " title " + gnuplot_quote(title));
 }
 
 /// The common head of both scripts: terminal, output, CSV reading, layout.
@@ -255,10 +180,10 @@ std::string plot_head(const ExperimentResult& r, const std::string& png,
   const double t_end = r.trace.t.empty() ? r.spec.duration : std::max(r.trace.t.back(), r.spec.Ts);
   std::string s = "set terminal " + terminal + " size 1000," + std::to_string(300 * panels + 60) +
                   " font ',10' noenhanced\n";
-  s += "set output " + sim_gnuplot_quote(png) + "\n";
+  s += "set output " + gnuplot_quote(png) + "\n";
   s += "set datafile separator comma\n";
   s += "set multiplot layout " + std::to_string(panels) + ",1 title " +
-       sim_gnuplot_quote(r.spec.name + ": " + what) + "\n";
+       gnuplot_quote(r.spec.name + ": " + what) + "\n";
   // Fixed margins keep the panels aligned whatever their legends; the legend sits on the right.
   s += "set grid\nset lmargin 12\nset rmargin 40\nset key outside right top Left reverse\n";
   char buf[64];
@@ -324,51 +249,6 @@ std::string inputs_script(const ExperimentResult& r, const std::string& csv, con
   return s;
 }
 
-/// True when gnuplot is on PATH.
-bool have_gnuplot() { return std::system("command -v gnuplot >/dev/null 2>&1") == 0; }
-
-/// Writes the script to a temporary file and runs gnuplot on it, trying the cairo terminal
-/// first and the libgd one second; "" or the error.
-std::string run_gnuplot_script(const std::string& cairo_script, const std::string& gd_script,
-                               const std::string& png) {
-  const char* tmpdir = std::getenv("TMPDIR");
-  std::string path = std::string(tmpdir != nullptr && *tmpdir != '\0' ? tmpdir : "/tmp") +
-                     "/tiltctl_simulate_XXXXXX";
-  const int fd = ::mkstemp(&path[0]);
-  if (fd < 0) return std::string("cannot create a temporary file (") + std::strerror(errno) + ")";
-  ::close(fd);
-  std::string last_error;
-  for (const std::string* script : {&cairo_script, &gd_script}) {
-    const std::string werr = sim_write_file(path, *script);
-    if (!werr.empty()) {
-      last_error = werr;
-      break;
-    }
-    std::remove(png.c_str());
-    const std::string cmd = "gnuplot " + sim_shell_quote(path) + " 2>&1";
-    std::FILE* p = ::popen(cmd.c_str(), "r");
-    if (p == nullptr) {
-      last_error = "cannot run gnuplot";
-      break;
-    }
-    std::string output;
-    char buf[512];
-    while (std::fgets(buf, sizeof buf, p) != nullptr) output += buf;
-    const int rc = ::pclose(p);
-    std::error_code ec;
-    const auto size = std::filesystem::file_size(png, ec);
-    if (rc == 0 && !ec && size > 0) {
-      last_error.clear();
-      break;
-    }
-    const std::size_t nl = output.find_first_of("\r\n");
-    last_error = "gnuplot failed to write " + png + " (" +
-                 (output.empty() ? std::string("no output") : output.substr(0, nl)) + ")";
-  }
-  std::remove(path.c_str());
-  return last_error;
-}
-
 // ---- metrics ---------------------------------------------------------------------------------
 
 /// The tilt limits the controller declares (those max_constraint_violation is measured against).
@@ -386,35 +266,35 @@ void declared_tilt_limits(const ExperimentSpec& s, double& lo, double& hi) {
 std::string metrics_json_members(const ExperimentMetrics& m) {
   std::string out = "\"samples\": " + std::to_string(m.samples) + ", \"rms_error\": {";
   for (std::size_t i = 0; i < m.tracked.size(); ++i) {
-    out += (i > 0 ? ", " : "") + sim_json_string(m.tracked[i].output) + ": " +
-           sim_json_number(m.tracked[i].rms);
+    out += (i > 0 ? ", " : "") + json_string(m.tracked[i].output) + ": " +
+           json_number(m.tracked[i].rms);
   }
   out += "}, \"settled\": ";
   out += m.settled ? "true" : "false";
   if (m.commands_tilt) {
-    out += ", \"tilt_command_range\": [" + sim_json_number(m.tilt_command_min) + ", " +
-           sim_json_number(m.tilt_command_max) + "]";
+    out += ", \"tilt_command_range\": [" + json_number(m.tilt_command_min) + ", " +
+           json_number(m.tilt_command_max) + "]";
   }
-  out += ", \"max_constraint_violation\": " + sim_json_number(m.max_constraint_violation);
+  out += ", \"max_constraint_violation\": " + json_number(m.max_constraint_violation);
   out += ", \"qp_failures\": " + std::to_string(m.qp_failures);
-  out += ", \"step_time_us\": {\"median\": " + sim_json_number(m.step_time_median_us) +
-         ", \"p99\": " + sim_json_number(m.step_time_p99_us) +
-         ", \"max\": " + sim_json_number(m.step_time_max_us) + "}";
+  out += ", \"step_time_us\": {\"median\": " + json_number(m.step_time_median_us) +
+         ", \"p99\": " + json_number(m.step_time_p99_us) +
+         ", \"max\": " + json_number(m.step_time_max_us) + "}";
   // Beyond API.md.
   out += ", \"planned_samples\": " + std::to_string(m.planned_samples);
   out += ", \"final_error\": {";
   for (std::size_t i = 0; i < m.tracked.size(); ++i) {
-    out += (i > 0 ? ", " : "") + sim_json_string(m.tracked[i].output) + ": " +
-           sim_json_number(m.tracked[i].final_error);
+    out += (i > 0 ? ", " : "") + json_string(m.tracked[i].output) + ": " +
+           json_number(m.tracked[i].final_error);
   }
   out += "}, \"settled_outputs\": {";
   for (std::size_t i = 0; i < m.tracked.size(); ++i) {
-    out += (i > 0 ? ", " : "") + sim_json_string(m.tracked[i].output) + ": " +
+    out += (i > 0 ? ", " : "") + json_string(m.tracked[i].output) + ": " +
            (m.tracked[i].settled ? "true" : "false");
   }
   out += "}, \"diverged\": ";
   out += m.diverged ? "true" : "false";
-  out += ", \"theta1_oscillation\": " + sim_json_number(m.theta1_oscillation);
+  out += ", \"theta1_oscillation\": " + json_number(m.theta1_oscillation);
   out += ", \"invalid_measurements\": " + std::to_string(m.invalid_measurements);
   return out;
 }
@@ -482,7 +362,7 @@ int run_simulate(const SimulateOptions& opt) {
   }
   const std::string base = (std::filesystem::path(opt.out) / r.spec.name).string();
   const std::string csv = base + ".csv";
-  const std::string csv_error = sim_write_file(csv, trace_csv(r.trace));
+  const std::string csv_error = write_file(csv, trace_csv(r.trace));
   if (!csv_error.empty()) {
     std::fprintf(stderr, "tiltctl simulate: %s\n", csv_error.c_str());
     return kExitFailure;
@@ -498,20 +378,20 @@ int run_simulate(const SimulateOptions& opt) {
     double lo = 0, hi = 0;
     declared_tilt_limits(r.spec, lo, hi);
     const std::string states = base + "_states.png", inputs = base + "_inputs.png";
-    plot_error = run_gnuplot_script(states_script(r, csv, states, "pngcairo"),
-                                    states_script(r, csv, states, "png"), states);
+    plot_error = run_gnuplot(states_script(r, csv, states, "pngcairo"),
+                             states_script(r, csv, states, "png"), states);
     if (plot_error.empty()) {
       written.push_back(states);
-      plot_error = run_gnuplot_script(inputs_script(r, csv, inputs, "pngcairo", lo, hi),
-                                      inputs_script(r, csv, inputs, "png", lo, hi), inputs);
+      plot_error = run_gnuplot(inputs_script(r, csv, inputs, "pngcairo", lo, hi),
+                               inputs_script(r, csv, inputs, "png", lo, hi), inputs);
       if (plot_error.empty()) written.push_back(inputs);
     }
   }
   if (opt.json) {
-    std::string out = "{\"experiment\": " + sim_json_string(r.spec.name) + ", " +
+    std::string out = "{\"experiment\": " + json_string(r.spec.name) + ", " +
                       metrics_json_members(r.metrics) + ", \"files\": [";
     for (std::size_t i = 0; i < written.size(); ++i) {
-      out += (i > 0 ? ", " : "") + sim_json_string(written[i]);
+      out += (i > 0 ? ", " : "") + json_string(written[i]);
     }
     out += "]}\n";
     std::fputs(out.c_str(), stdout);
@@ -553,8 +433,7 @@ std::string sweep_csv(const std::vector<tiltctl::bench::SweepOutcome>& outcomes,
   for (const auto& o : outcomes) {
     const ExperimentMetrics& m = o.metrics;
     const bool ran = o.status == tiltctl::Status::Ok;
-    s += sim_csv_field(o.label) + ',' + tiltctl::to_string(o.status) + ',' +
-         sim_csv_field(o.message) + ',';
+    s += csv_field(o.label) + ',' + tiltctl::to_string(o.status) + ',' + csv_field(o.message) + ',';
     s += ran ? (m.settled ? "true" : "false") : "";
     s += ',';
     s += ran ? (m.diverged ? "true" : "false") : "";
@@ -689,7 +568,7 @@ int run_sweep_command(const SweepOptions& opt) {
        {std::pair<std::string, std::string>{base + ".csv", sweep_csv(outcomes, outputs)},
         std::pair<std::string, std::string>{
             base + ".md", sweep_markdown(spec.value(), opt.file, outcomes, outputs)}}) {
-    const std::string err = sim_write_file(path, text);
+    const std::string err = write_file(path, text);
     if (!err.empty()) {
       std::fprintf(stderr, "tiltctl sweep: %s\n", err.c_str());
       return kExitFailure;
@@ -700,9 +579,9 @@ int run_sweep_command(const SweepOptions& opt) {
     for (std::size_t i = 0; i < outcomes.size(); ++i) {
       const auto& o = outcomes[i];
       out += i > 0 ? ",\n " : "";
-      out += "{\"label\": " + sim_json_string(o.label) +
-             ", \"status\": " + sim_json_string(tiltctl::to_string(o.status)) +
-             ", \"message\": " + sim_json_string(o.message);
+      out += "{\"label\": " + json_string(o.label) +
+             ", \"status\": " + json_string(tiltctl::to_string(o.status)) +
+             ", \"message\": " + json_string(o.message);
       if (o.status == tiltctl::Status::Ok) out += ", " + metrics_json_members(o.metrics);
       out += "}";
     }

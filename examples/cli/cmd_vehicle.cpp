@@ -8,18 +8,13 @@
 
 #include <algorithm>
 #include <array>
-#include <cerrno>
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
-#include <cstring>
 #include <memory>
 #include <string>
 #include <string_view>
 #include <type_traits>
 #include <vector>
-
-#include <unistd.h>
 
 #include <Eigen/SVD>
 
@@ -31,6 +26,7 @@
 #include <tiltctl/io/detail/text_reader.hpp>
 #include <tiltctl/io/vehicle_file.hpp>
 
+#include "cli_output.hpp"
 #include "commands.hpp"
 
 namespace tiltctl_cli {
@@ -42,20 +38,15 @@ constexpr int kMaxRotors = 8;
 struct VehicleOptions {
   std::string file;
   bool json = false;
-  std::string tilt;          // "q1,q2,..." [rad], one per tilt joint in file order
+  std::string tilt;  // "q1,q2,..." [rad], one per tilt joint in file order
   bool tilt_given = false;
   std::string frame = "flu";
-  std::string plot;          // PNG path, empty: no plot
+  std::string plot;  // PNG path, empty: no plot
 };
 
-/// %.17g, or null for a non-finite value (JSON has no inf/nan).
-std::string vehicle_json_number(double v) {
-  if (!std::isfinite(v)) return "null";
-  if (v == 0.0) return "0";  // no "-0" from sign flips (FRD rows)
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.17g", v);
-  return buf;
-}
+/// The tool's JSON number (cli_output.hpp), but -0 written as 0: no "-0" from the sign flips
+/// of the FRD rows.
+std::string vehicle_json_number(double v) { return json_number(v == 0.0 ? 0.0 : v); }
 
 /// The tilt angles of --tilt (or 0 clamped into each joint's limits), as an Nr×2 matrix.
 /// Returns "" or the one-line error.
@@ -109,29 +100,6 @@ std::string tilt_matrix(const tiltctl::Vehicle<double, Nr>& v, const VehicleOpti
     }
   }
   return {};
-}
-
-/// `s` in single quotes for /bin/sh.
-std::string shell_quote(const std::string& s) {
-  std::string out = "'";
-  for (const char c : s) {
-    if (c == '\'') {
-      out += "'\\''";
-    } else {
-      out += c;
-    }
-  }
-  return out + "'";
-}
-
-/// `s` as a gnuplot single-quoted string ('' stands for ').
-std::string gnuplot_quote(const std::string& s) {
-  std::string out = "'";
-  for (const char c : s) {
-    out += c;
-    if (c == '\'') out += '\'';
-  }
-  return out + "'";
 }
 
 /// The gnuplot script of the top and side views (body FLU, whatever --frame says).
@@ -220,7 +188,8 @@ std::string plot_script(const tiltctl::Vehicle<double, Nr>& v,
       }
     }
     line("set label 'CG' at 0,0 point pt 7 ps 1.2 lc rgb 'black' offset 0.8,0.8 front");
-    line("plot NaN w l lw 4 lc rgb '#1a9850' title 'CCW seen from above', "
+    line(
+        "plot NaN w l lw 4 lc rgb '#1a9850' title 'CCW seen from above', "
         "NaN w l lw 4 lc rgb '#d73027' title 'CW', NaN w l lw 2 lc rgb '#2166ac' title 'thrust "
         "axis'");
     line("unset object");
@@ -229,57 +198,6 @@ std::string plot_script(const tiltctl::Vehicle<double, Nr>& v,
   }
   line("unset multiplot");
   return s;
-}
-
-/// Writes the script to a temporary file and runs gnuplot on it ("" or the error).
-std::string run_gnuplot(const std::string& script_png, const std::string& script_png_fallback,
-                        const std::string& out) {
-  if (std::system("command -v gnuplot >/dev/null 2>&1") != 0) {
-    return "--plot: gnuplot not found on PATH; install it (Debian: gnuplot-nox) or omit --plot";
-  }
-  const char* tmpdir = std::getenv("TMPDIR");
-  std::string path = std::string(tmpdir != nullptr && *tmpdir != '\0' ? tmpdir : "/tmp") +
-                     "/tiltctl_plot_XXXXXX";
-  const int fd = ::mkstemp(&path[0]);
-  if (fd < 0) return std::string("--plot: cannot create a temporary file (") + std::strerror(errno) + ")";
-  ::close(fd);
-  std::string last_error;
-  for (const std::string* script : {&script_png, &script_png_fallback}) {
-    std::FILE* f = std::fopen(path.c_str(), "wb");
-    if (f == nullptr) {
-      last_error = "--plot: cannot write " + path;
-      break;
-    }
-    std::fputs(script->c_str(), f);
-    std::fclose(f);
-    std::remove(out.c_str());
-    const std::string cmd = "gnuplot " + shell_quote(path) + " 2>&1";
-    std::FILE* p = ::popen(cmd.c_str(), "r");
-    if (p == nullptr) {
-      last_error = "--plot: cannot run gnuplot";
-      break;
-    }
-    std::string output;
-    char buf[512];
-    while (std::fgets(buf, sizeof buf, p) != nullptr) output += buf;
-    const int rc = ::pclose(p);
-    std::FILE* png = std::fopen(out.c_str(), "rb");
-    long size = 0;
-    if (png != nullptr) {
-      std::fseek(png, 0, SEEK_END);
-      size = std::ftell(png);
-      std::fclose(png);
-    }
-    if (rc == 0 && size > 0) {
-      last_error.clear();
-      break;
-    }
-    const std::size_t nl = output.find_first_of("\r\n");
-    last_error = "--plot: gnuplot failed to write " + out + " (" +
-                 (output.empty() ? std::string("no output") : output.substr(0, nl)) + ")";
-  }
-  std::remove(path.c_str());
-  return last_error;
 }
 
 template <int Nr>
@@ -352,13 +270,12 @@ int report_vehicle(const tiltctl::Vehicle<double, Nr>& v, const std::string& nam
     for (std::size_t i = 0; i < hover_tilt.size(); ++i) {
       out += (i > 0 ? ", " : "") + vehicle_json_number(hover_tilt[i]);
     }
-    out += "], \"roll\": " + vehicle_json_number(roll) + ", \"pitch\": " +
-           vehicle_json_number(pitch) + "}}\n";
+    out += "], \"roll\": " + vehicle_json_number(roll) +
+           ", \"pitch\": " + vehicle_json_number(pitch) + "}}\n";
     std::fputs(out.c_str(), stdout);
   } else {
     std::printf("vehicle:   %s (%s), %d rotors, %d tilt joints, mass %g kg, output frame %s\n",
-                name.c_str(), opt.file.c_str(), Nr, v.num_tilt_joints(), v.mass,
-                opt.frame.c_str());
+                name.c_str(), opt.file.c_str(), Nr, v.num_tilt_joints(), v.mass, opt.frame.c_str());
     std::printf("tilt:     ");
     for (int i = 0; i < Nr; ++i) {
       for (int j = 0; j < v.rotors[static_cast<std::size_t>(i)].num_joints; ++j) {
@@ -378,7 +295,8 @@ int report_vehicle(const tiltctl::Vehicle<double, Nr>& v, const std::string& nam
     } else {
       const auto& t = trim.value();
       std::printf("hover:     %s, roll %.6g deg, pitch %.6g deg%s\n",
-                  feasible ? "feasible" : "outside the limits", roll * 180.0 / tiltctl::detail::pi<double>(),
+                  feasible ? "feasible" : "outside the limits",
+                  roll * 180.0 / tiltctl::detail::pi<double>(),
                   pitch * 180.0 / tiltctl::detail::pi<double>(), t.level ? " (level)" : "");
       if (!feasible) std::printf("           %s\n", t.limits_note.c_str());
       std::printf("  thrust:  ");
@@ -393,11 +311,16 @@ int report_vehicle(const tiltctl::Vehicle<double, Nr>& v, const std::string& nam
   }
   if (!opt.plot.empty()) {
     const std::string title = name + " (body FLU)";
-    const std::string err =
-        run_gnuplot(plot_script(v, q, title, "pngcairo", opt.plot),
-                    plot_script(v, q, title, "png", opt.plot), opt.plot);
+    if (!have_gnuplot()) {
+      std::fprintf(stderr,
+                   "tiltctl vehicle: --plot: gnuplot not found on PATH; install it (Debian: "
+                   "gnuplot-nox) or omit --plot\n");
+      return kExitFailure;
+    }
+    const std::string err = run_gnuplot(plot_script(v, q, title, "pngcairo", opt.plot),
+                                        plot_script(v, q, title, "png", opt.plot), opt.plot);
     if (!err.empty()) {
-      std::fprintf(stderr, "tiltctl vehicle: %s\n", err.c_str());
+      std::fprintf(stderr, "tiltctl vehicle: --plot: %s\n", err.c_str());
       return kExitFailure;
     }
     if (!opt.json) std::printf("plot:      %s\n", opt.plot.c_str());
