@@ -17,6 +17,12 @@ function(tiltctl_add_test name)
   target_link_libraries(${name} PRIVATE tiltctl::tiltctl tiltctl_test_support
                         Catch2::Catch2WithMain ${ARG_LIBS})
   tiltctl_set_warnings(${name})
+  # TILTCTL_TEST_OPTIMIZATION (e.g. -O1) overrides the build type's level for the test
+  # executables only: scripts/test.sh's Release build compiles them at -O1, a third less
+  # compile time than -O2, while the benchmarks and the tool keep -O2.
+  if(TILTCTL_TEST_OPTIMIZATION)
+    target_compile_options(${name} PRIVATE ${TILTCTL_TEST_OPTIMIZATION})
+  endif()
   # Test files share heavy Eigen instantiations (eigensolvers, SVD, matrix exponential):
   # compiling them in batches instead of one by one cuts the build time several-fold.
   # File-local helpers therefore need names unique within their module.

@@ -15,9 +15,11 @@ bash scripts/setup.sh
 jobs=$(nproc 2>/dev/null || echo 2)
 
 echo "== Release build and tests"
-# -O2, the level the benchmark figures in docs/benchmarks.md are measured at.
+# -O2, the level the benchmark figures in docs/benchmarks.md are measured at; the unit tests
+# at -O1 (a third less compile time on 2 cores, the same tests; -O2 code is what the
+# benchmarks and the tool run).
 cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_FLAGS_RELEASE="-O2 -DNDEBUG" \
-  -DTILTCTL_WERROR=ON
+  -DTILTCTL_TEST_OPTIMIZATION=-O1 -DTILTCTL_WERROR=ON
 cmake --build build -j "$jobs"
 ctest --test-dir build -j "$jobs" --output-on-failure
 

@@ -7,6 +7,9 @@ target_include_directories(tiltctl_test_support INTERFACE ${CMAKE_CURRENT_SOURCE
 target_compile_definitions(tiltctl_test_support INTERFACE
   TILTCTL_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
 
+set(TILTCTL_TEST_OPTIMIZATION "" CACHE STRING
+    "Optimisation flag for the test executables only (e.g. -O1; empty: the build type's)")
+
 # Which test executables to build: every module, plus "runtime" (the no-allocation tests).
 # scripts/test.sh's sanitizer build narrows the list to keep CI within its time budget.
 set(TILTCTL_TEST_MODULES "runtime;core;dynamics;control;mpc;io;qp;bench;sim" CACHE STRING
