@@ -56,6 +56,9 @@ function(tiltctl_add_header_check target link_target)
   add_library(${target} OBJECT ${_tus})
   target_link_libraries(${target} PRIVATE ${link_target})
   tiltctl_set_warnings(${target})
+  # Self-containment is a property of the text, not of optimised code: -O0 keeps the dozens of
+  # single-header translation units cheap (the inline design-time functions are not optimised).
+  target_compile_options(${target} PRIVATE -O0)
 endfunction()
 
 if(TILTCTL_COMPILE_CHECKS)
@@ -74,7 +77,8 @@ if(TILTCTL_COMPILE_CHECKS)
   # A program using the whole API, built with -fno-exceptions -fno-rtti, and run.
   add_executable(tiltctl_no_exceptions compile/no_exceptions.cpp)
   target_link_libraries(tiltctl_no_exceptions PRIVATE tiltctl::tiltctl)
-  target_compile_options(tiltctl_no_exceptions PRIVATE -fno-exceptions -fno-rtti)
+  target_compile_options(tiltctl_no_exceptions PRIVATE -fno-exceptions -fno-rtti
+                         ${TILTCTL_TEST_OPTIMIZATION})
   tiltctl_set_warnings(tiltctl_no_exceptions)
   add_test(NAME compile:no_exceptions COMMAND tiltctl_no_exceptions)
 endif()
