@@ -1,13 +1,13 @@
 #!/usr/bin/env bash
-# Builds everything and runs every test:
-#   1. the Release build: unit tests, no-allocation tests, header and -fno-exceptions checks,
-#      install/find_package test, CLI tests, benchmark smoke runs (ctest);
-#   2. the module tests built with -fsanitize=address,undefined and Eigen's assertions, for every
-#      module with run-time code or parsers (control, dynamics, mpc, io, qp, bench, sim); core's
-#      design-time checks and the no-allocation tests run in step 1 only, to keep CI within
-#      its 30-minute budget on 2 cores;
+# Builds everything and runs every test, each test once, in the build where it checks most:
+#   1. the Release build (what users run: the tool, the examples, the benchmarks at -O2):
+#      core's tests, the no-allocation tests (NDEBUG, optimised run-time code), header and
+#      -fno-exceptions checks, install/find_package test, CLI tests, benchmark smoke runs;
+#   2. the tests of every other module (dynamics, control, mpc, io, qp, bench, sim) built with
+#      -fsanitize=address,undefined and Eigen's assertions (Debug -O1);
 #   3. every libFuzzer target for FUZZ_SECONDS each (default 20).
-# Exits non-zero on the first failure. TILTCTL_QUICK=1 runs step 1 only.
+# This split keeps CI within its 30-minute budget on 2 cores. Exits non-zero on the first
+# failure. TILTCTL_QUICK=1 runs step 1 only, with every module's tests in it.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -15,11 +15,14 @@ bash scripts/setup.sh
 jobs=$(nproc 2>/dev/null || echo 2)
 
 echo "== Release build and tests"
-# -O2, the level the benchmark figures in docs/benchmarks.md are measured at; the unit tests
-# at -O1 (a third less compile time on 2 cores, the same tests; -O2 code is what the
-# benchmarks and the tool run).
+# -O2, the level the benchmark figures in docs/benchmarks.md are measured at; the tests at -O1
+# (a third less compile time on 2 cores).
+release_modules="runtime;core"
+if [ "${TILTCTL_QUICK:-0}" = "1" ]; then
+  release_modules="runtime;core;dynamics;control;mpc;io;qp;bench;sim"
+fi
 cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_FLAGS_RELEASE="-O2 -DNDEBUG" \
-  -DTILTCTL_TEST_OPTIMIZATION=-O1 -DTILTCTL_WERROR=ON
+  -DTILTCTL_TEST_OPTIMIZATION=-O1 -DTILTCTL_WERROR=ON -DTILTCTL_TEST_MODULES="$release_modules"
 cmake --build build -j "$jobs"
 ctest --test-dir build -j "$jobs" --output-on-failure
 
