@@ -681,3 +681,17 @@ TEST_CASE("experiment files: the decoupled controller's three state sources",
     CHECK(r.value().decoupled.state == source);
   }
 }
+
+TEST_CASE("experiment files: control characters are refused before toml++ sees them",
+          "[io][experiment_file]") {
+  // A NUL inside a string once led toml++ 3.3 into undefined behaviour (found by fuzzing);
+  // TOML allows no control character other than tab anywhere.
+  for (const std::string& bad : {std::string("\x01"), std::string(1, '\0'), std::string("\x7f")}) {
+    const auto r = exp_parse(std::string(kExpValid) + "Q = [0\"." + bad + "\xd1\xb0\"]\n");
+    CHECK_FALSE(r.ok());
+    INFO(r.message());
+    CHECK(std::string(r.message()).find(":10:9: TOML syntax error: control character") !=
+          std::string::npos);
+  }
+  CHECK(exp_parse(std::string(kExpValid) + "# a tab\there\n").ok());
+}

@@ -51,16 +51,26 @@ namespace tiltctl::io::detail {
 /// What kind of TOML value a node holds, in words ("a string", "an array", ...).
 inline const char* toml_kind(const toml::node& n) noexcept {
   switch (n.type()) {
-    case toml::node_type::table: return "a table";
-    case toml::node_type::array: return "an array";
-    case toml::node_type::string: return "a string";
-    case toml::node_type::integer: return "an integer";
-    case toml::node_type::floating_point: return "a float";
-    case toml::node_type::boolean: return "a boolean";
-    case toml::node_type::date: return "a date";
-    case toml::node_type::time: return "a time";
-    case toml::node_type::date_time: return "a date-time";
-    default: return "nothing";
+    case toml::node_type::table:
+      return "a table";
+    case toml::node_type::array:
+      return "an array";
+    case toml::node_type::string:
+      return "a string";
+    case toml::node_type::integer:
+      return "an integer";
+    case toml::node_type::floating_point:
+      return "a float";
+    case toml::node_type::boolean:
+      return "a boolean";
+    case toml::node_type::date:
+      return "a date";
+    case toml::node_type::time:
+      return "a time";
+    case toml::node_type::date_time:
+      return "a date-time";
+    default:
+      return "nothing";
   }
 }
 
@@ -100,7 +110,8 @@ inline std::pair<std::size_t, std::size_t> toml_stray_non_ascii(std::string_view
           if (triple) i += 2;
         }
         break;
-      case In::Comment: break;
+      case In::Comment:
+        break;
       case In::Basic:
         if (c == '\\') {
           if (i + 1 < text.size() && text[i + 1] != '\n') ++i;  // an escape, not a line end
@@ -131,9 +142,33 @@ inline std::pair<std::size_t, std::size_t> toml_stray_non_ascii(std::string_view
   return {0, 0};
 }
 
+/// 1-based line and byte column of the first control character other than tab, CR and LF
+/// (line 0 when there is none). TOML allows none anywhere, not even in comments and strings;
+/// refusing them before toml++ sees them keeps its error paths away from the bytes that
+/// follow (a NUL inside a string led toml++ 3.3 into undefined behaviour under fuzzing).
+inline std::pair<std::size_t, std::size_t> toml_stray_control(std::string_view text) noexcept {
+  std::size_t line = 1, line_start = 0;
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const auto c = static_cast<unsigned char>(text[i]);
+    if (c == '\n') {
+      ++line;
+      line_start = i + 1;
+    } else if ((c < 0x20 && c != '\t' && c != '\r') || c == 0x7f) {
+      return {line, i - line_start + 1};
+    }
+  }
+  return {0, 0};
+}
+
 /// Parses `text`; syntax errors become `source:line:column: TOML syntax error: <what>`.
 inline TomlDocument parse_toml(std::string_view text, const std::string& source) {
   TomlDocument doc;
+  const auto control = toml_stray_control(text);
+  if (control.first != 0) {
+    doc.error = source + ':' + std::to_string(control.first) + ':' +
+                std::to_string(control.second) + ": TOML syntax error: control character";
+    return doc;
+  }
   const auto stray = toml_stray_non_ascii(text);
   if (stray.first != 0) {
     doc.error = source + ':' + std::to_string(stray.first) + ':' + std::to_string(stray.second) +
@@ -215,8 +250,8 @@ class TomlFieldReader {
   /// A number (TOML integer or float) as Scalar; `required` makes a missing key an error,
   /// otherwise `value` keeps its default. Non-finite values are refused.
   template <class Scalar>
-  bool number(const toml::table& t, std::string_view name, const std::string& prefix,
-              Scalar& value, bool required) {
+  bool number(const toml::table& t, std::string_view name, const std::string& prefix, Scalar& value,
+              bool required) {
     const toml::node* n = t.get(name);
     if (n == nullptr) return missing(t, prefix, name, required, "a number");
     return number_node(*n, join(prefix, name), value);
