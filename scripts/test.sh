@@ -3,8 +3,10 @@
 #   1. the Release build (what users run: the tool, the examples, the benchmarks at -O2):
 #      core's tests, the no-allocation tests (NDEBUG, optimised run-time code), header and
 #      -fno-exceptions checks, install/find_package test, CLI tests, benchmark smoke runs;
-#   2. the tests of every other module (dynamics, control, mpc, io, qp, bench, sim) built with
-#      -fsanitize=address,undefined and Eigen's assertions (Debug -O1);
+#   2. the tests of every other module (dynamics, control, mpc, io, qp, bench, sim) built by
+#      clang at -O0 with -fsanitize=address,undefined and Eigen's assertions (a second compiler
+#      for free: clang has refused C++ that g++ accepts; -O0 builds in a quarter of the time of
+#      g++ -O1, and these tests run in about two minutes even so);
 #   3. every libFuzzer target for FUZZ_SECONDS each (default 20).
 # This split keeps CI within its 30-minute budget on 2 cores. Exits non-zero on the first
 # failure. TILTCTL_QUICK=1 runs step 1 only, with every module's tests in it.
@@ -33,7 +35,7 @@ fi
 
 echo "== AddressSanitizer + UndefinedBehaviorSanitizer build and tests"
 san="-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer"
-cmake -S . -B build-sanitize -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG="-O1 -g1" \
+CXX=clang++ cmake -S . -B build-sanitize -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG="-O0 -g1" \
   -DCMAKE_CXX_FLAGS="$san" -DCMAKE_EXE_LINKER_FLAGS="$san" \
   -DTILTCTL_BUILD_EXAMPLES=OFF -DTILTCTL_BUILD_BENCHMARKS=OFF -DTILTCTL_INSTALL=OFF \
   -DTILTCTL_COMPILE_CHECKS=OFF -DTILTCTL_TEST_MODULES="dynamics;control;mpc;io;qp;bench;sim"

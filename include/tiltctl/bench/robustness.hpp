@@ -56,10 +56,12 @@ inline std::vector<SweepCase> robustness_cases(const ExperimentSpec& base) {
       {"plant: calculated set", calculated_parameters<double>()},
       {"plant: identified set", identified_parameters<double>()},
       {"plant: LQT design set", lqt_design_parameters<double>()}};
-  for (const auto& [label, q] : sets) {
+  for (const auto& set : sets) {
+    // Named references, not a structured binding: C++17 does not let a lambda capture one.
+    const BenchParameters<double>& q = set.second;
     if (q.a41 == base.plant.p.a41 && q.e_tilt == base.plant.p.e_tilt && q.b2 == base.plant.p.b2)
       continue;
-    add(label, [&](BenchParameters<double>& p) { keep_actuators(p, q); });
+    add(set.first, [&](BenchParameters<double>& p) { keep_actuators(p, q); });
   }
   add("plant: equal tilt effectiveness (mean)", [](BenchParameters<double>& p) {
     const double mean = 0.5 * (p.e_tilt[0] + p.e_tilt[1]);
