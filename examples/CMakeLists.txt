@@ -18,3 +18,7 @@ tiltctl_add_example(thesis_controllers design/thesis_controllers.cpp)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/cli/CMakeLists.txt)
   add_subdirectory(cli)
 endif()
+
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench_firmware/CMakeLists.txt)
+  add_subdirectory(bench_firmware)
+endif()

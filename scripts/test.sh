@@ -3,7 +3,8 @@
 #   1. the Release build (what users run: the tool, the examples, the benchmarks at -O2):
 #      core's tests, the no-allocation tests (NDEBUG, optimised run-time code), header and
 #      -fno-exceptions checks, install/find_package test, CLI tests, benchmark smoke runs;
-#   2. the tests of every other module (dynamics, control, mpc, io, qp, bench, sim) built by
+#   2. the tests of every other module (dynamics, control, mpc, io, qp, bench, sim, and the
+#      bench firmware) built by
 #      clang at -O0 with -fsanitize=address,undefined and Eigen's assertions (a second compiler
 #      for free: clang has refused C++ that g++ accepts; -O0 builds in a quarter of the time of
 #      g++ -O1, and these tests run in about two minutes even so);
@@ -21,7 +22,7 @@ echo "== Release build and tests"
 # (a third less compile time on 2 cores).
 release_modules="runtime;core"
 if [ "${TILTCTL_QUICK:-0}" = "1" ]; then
-  release_modules="runtime;core;dynamics;control;mpc;io;qp;bench;sim"
+  release_modules="runtime;core;dynamics;control;mpc;io;qp;bench;sim;firmware"
 fi
 cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_FLAGS_RELEASE="-O2 -DNDEBUG" \
   -DTILTCTL_TEST_OPTIMIZATION=-O1 -DTILTCTL_WERROR=ON -DTILTCTL_TEST_MODULES="$release_modules"
@@ -38,7 +39,7 @@ san="-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-poin
 CXX=clang++ cmake -S . -B build-sanitize -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG="-O0 -g1" \
   -DCMAKE_CXX_FLAGS="$san" -DCMAKE_EXE_LINKER_FLAGS="$san" \
   -DTILTCTL_BUILD_EXAMPLES=OFF -DTILTCTL_BUILD_BENCHMARKS=OFF -DTILTCTL_INSTALL=OFF \
-  -DTILTCTL_COMPILE_CHECKS=OFF -DTILTCTL_TEST_MODULES="dynamics;control;mpc;io;qp;bench;sim"
+  -DTILTCTL_COMPILE_CHECKS=OFF -DTILTCTL_TEST_MODULES="dynamics;control;mpc;io;qp;bench;sim;firmware"
 cmake --build build-sanitize -j "$jobs"
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
   ctest --test-dir build-sanitize -j "$jobs" --output-on-failure

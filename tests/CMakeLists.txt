@@ -12,8 +12,9 @@ set(TILTCTL_TEST_OPTIMIZATION "" CACHE STRING
 
 # Which test executables to build: every module, plus "runtime" (the no-allocation tests).
 # scripts/test.sh's sanitizer build narrows the list to keep CI within its time budget.
-set(TILTCTL_TEST_MODULES "runtime;core;dynamics;control;mpc;io;qp;bench;sim" CACHE STRING
-    "Test executables to build (modules of include/tiltctl, and runtime)")
+set(TILTCTL_TEST_MODULES "runtime;core;dynamics;control;mpc;io;qp;bench;sim;firmware" CACHE STRING
+    "Test executables to build (modules of include/tiltctl, runtime, and firmware: the bench
+    firmware of examples/bench_firmware)")
 
 # Run-time steps may not allocate: Eigen's malloc check plus a global operator-new counter.
 # Built without NDEBUG so that EIGEN_RUNTIME_NO_MALLOC's assertion is live. (Defined first,
@@ -27,8 +28,8 @@ endif()
 
 # One executable per module; tests/<module>/test_<header>.cpp mirrors include/tiltctl/<module>/.
 foreach(module IN LISTS TILTCTL_TEST_MODULES)
-  if(module STREQUAL "runtime")
-    continue()
+  if(module STREQUAL "runtime" OR (module STREQUAL "firmware" AND NOT TARGET tiltctl::vehicle_io))
+    continue()  # runtime: above; the firmware reads its configuration with toml++
   endif()
   file(GLOB _srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/test_*.cpp)
   if(NOT TARGET tiltctl::vehicle_io)  # vehicle and experiment files need toml++
@@ -40,6 +41,13 @@ foreach(module IN LISTS TILTCTL_TEST_MODULES)
 endforeach()
 if(TARGET tiltctl_io_tests AND TARGET tiltctl::vehicle_io)
   target_link_libraries(tiltctl_io_tests PRIVATE tiltctl::vehicle_io)
+endif()
+# The bench firmware's tests (tests/firmware mirrors examples/bench_firmware/trbc/): its
+# headers, and its configuration reader's toml++.
+if(TARGET tiltctl_firmware_tests)
+  target_include_directories(tiltctl_firmware_tests PRIVATE
+                             ${PROJECT_SOURCE_DIR}/examples/bench_firmware)
+  target_link_libraries(tiltctl_firmware_tests PRIVATE tiltctl::vehicle_io)
 endif()
 
 # Compile checks (TILTCTL_COMPILE_CHECKS; the sanitizer build of scripts/test.sh turns them off,
