@@ -15,6 +15,8 @@
 
 #include <unistd.h>
 
+#include <tiltctl/io/detail/quoted_string.hpp>
+
 namespace tiltctl_cli {
 
 /// %.17g, or null for a non-finite value (JSON has no inf/nan). -0 stays "-0".
@@ -26,24 +28,8 @@ inline std::string json_number(double v) {
 }
 
 /// A JSON string: quotes and backslashes escaped, control bytes and DEL (0x7f) as \u00XX;
-/// other bytes (UTF-8) as they are.
-inline std::string json_string(const std::string& s) {
-  std::string out = "\"";
-  for (const char ch : s) {
-    const auto c = static_cast<unsigned char>(ch);
-    if (c == '"' || c == '\\') {
-      out += '\\';
-      out += ch;
-    } else if (c < 0x20 || c == 0x7f) {
-      char buf[8];
-      std::snprintf(buf, sizeof buf, "\\u%04x", static_cast<unsigned>(c));
-      out += buf;
-    } else {
-      out += ch;
-    }
-  }
-  return out + '"';
-}
+/// other bytes (UTF-8) as they are — the same escaping as TOML's basic strings.
+inline std::string json_string(const std::string& s) { return tiltctl::io::detail::quoted_string(s); }
 
 /// `s` between two `quote` characters, each `quote` inside doubled (the quoting of CSV and of
 /// gnuplot single-quoted strings).

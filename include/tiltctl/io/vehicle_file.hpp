@@ -56,6 +56,7 @@
 #include "tiltctl/dynamics/tilt_joint.hpp"
 #include "tiltctl/dynamics/vehicle.hpp"
 #include "tiltctl/io/detail/text_reader.hpp"
+#include "tiltctl/io/detail/quoted_string.hpp"
 #include "tiltctl/io/detail/toml_reader.hpp"
 
 namespace tiltctl::io {
@@ -454,24 +455,6 @@ void append_key(std::string& out, const char* indent, const char* key, Scalar v)
   out += '\n';
 }
 
-/// A TOML basic string: quotes, backslashes and control bytes escaped.
-inline std::string toml_string(const std::string& s) {
-  std::string out = "\"";
-  for (const char ch : s) {
-    const auto c = static_cast<unsigned char>(ch);
-    if (c == '"' || c == '\\') {
-      out += '\\';
-      out += ch;
-    } else if (c < 0x20 || c == 0x7f) {
-      char buf[8];
-      std::snprintf(buf, sizeof buf, "\\u%04x", static_cast<unsigned>(c));
-      out += buf;
-    } else {
-      out += ch;
-    }
-  }
-  return out + '"';
-}
 
 template <int N, int MaxNr, class Scalar, class F, class R>
 Result<R> visit_vehicle_from(const VehicleDescription<Scalar>& d, F& f) {
@@ -600,7 +583,7 @@ std::string format_vehicle(const VehicleDescription<Scalar>& d, VehicleFrame fra
   const bool frd = frame == VehicleFrame::Frd;
   auto out_vec = [frd](const V3& v) { return frd ? frd_from_flu(v) : v; };
   std::string s = "[vehicle]\n";
-  if (!d.name.empty()) s += "name = " + detail::toml_string(d.name) + "\n";
+  if (!d.name.empty()) s += "name = " + detail::quoted_string(d.name) + "\n";
   detail::append_key(s, "", "mass", d.mass);
   const Matrix<Scalar, 3, 3> S = flu_from_frd_matrix<Scalar>();
   const Matrix<Scalar, 3, 3> J = frd ? Matrix<Scalar, 3, 3>(S * d.J * S) : d.J;
