@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "tiltctl/bench/bench_controller.hpp"
 #include "tiltctl/bench/experiment.hpp"
 #include "tiltctl/sim/closed_loop.hpp"
 #include "tiltctl/sim/metrics.hpp"
@@ -134,82 +135,6 @@ inline Vector<double, 6> read_bench_sensors(BenchSensors& b, const PlantVector<d
   return y;
 }
 
-// Every controller kind behind one run-time call.
-struct AnyController {
-  ControllerKind kind{};
-  AttitudeController<double> attitude;
-  LqtController<double, 2> lqt_fixed;
-  LqtController<double, 4> lqt_tilt;
-  LqtState<double> lqt_state;
-  DecoupledController<double> decoupled;
-  DecoupledWorkspace<double> workspace;
-  double tilt_min = 0, tilt_max = 0;  // the declared tilt limits
-
-  ControlReport<double> step(const BenchMeasurement<double>& m,
-                             const BenchReference<double>& r) noexcept {
-    switch (kind) {
-      case ControllerKind::AttitudeLqr:
-        return attitude_step(attitude, m);
-      case ControllerKind::LqtFixed:
-        return lqt_step(lqt_fixed, lqt_state, m, r);
-      case ControllerKind::LqtTilt:
-        return lqt_step(lqt_tilt, lqt_state, m, r);
-      case ControllerKind::Decoupled:
-        return decoupled_step(decoupled, workspace, m, r);
-    }
-    return {};
-  }
-};
-
-inline Result<AnyController> make_controller(const ExperimentSpec& s) {
-  using Out = Result<AnyController>;
-  AnyController c;
-  c.kind = s.controller;
-  const auto& p = s.design_parameters;
-  c.tilt_min = p.alpha_min;
-  c.tilt_max = p.alpha_max;
-  switch (s.controller) {
-    case ControllerKind::AttitudeLqr: {
-      AttitudeDesign w = s.attitude;
-      w.Ts = s.Ts;
-      const auto a = design_attitude_controller<double>(p, w);
-      if (!a.ok()) return fail_as<AnyController>(a, "controller");
-      c.attitude = a.value();
-      return Out(std::move(c));
-    }
-    case ControllerKind::LqtFixed:
-    case ControllerKind::LqtTilt: {
-      LqtDesign w = s.lqt;
-      w.Ts = s.Ts;
-      w.tilting = s.controller == ControllerKind::LqtTilt;
-      if (w.tilting) {
-        const auto l = design_lqt_controller<double, 4>(p, w);
-        if (!l.ok()) return fail_as<AnyController>(l, "controller");
-        c.lqt_tilt = l.value();
-      } else {
-        const auto l = design_lqt_controller<double, 2>(p, w);
-        if (!l.ok()) return fail_as<AnyController>(l, "controller");
-        c.lqt_fixed = l.value();
-      }
-      return Out(std::move(c));
-    }
-    case ControllerKind::Decoupled: {
-      DecoupledDesign w = s.decoupled;
-      w.attitude.Ts = s.Ts;
-      const auto d = design_decoupled_controller<double>(p, w);
-      if (!d.ok()) return fail_as<AnyController>(d, "controller");
-      c.decoupled = d.value();
-      auto ws = make_decoupled_workspace(c.decoupled);
-      if (!ws.ok()) return fail_as<AnyController>(ws, "controller");
-      c.workspace = std::move(ws.value());
-      c.tilt_min = w.alpha_min;
-      c.tilt_max = w.alpha_max;
-      return Out(std::move(c));
-    }
-  }
-  return Out::failure(Status::InvalidArgument, "controller: unknown kind");
-}
-
 inline ExperimentMetrics experiment_metrics(const ExperimentSpec& s, const ExperimentTrace& tr,
                                             int planned, double tilt_min, double tilt_max) {
   ExperimentMetrics m;
@@ -267,11 +192,11 @@ inline Result<ExperimentResult> run_experiment(const ExperimentSpec& spec) {
   using Out = Result<ExperimentResult>;
   const std::string bad = detail::check_experiment(spec);
   if (!bad.empty()) return Out::failure(Status::InvalidArgument, "experiment: " + bad);
-  auto controller = detail::make_controller(spec);
+  auto controller = make_bench_controller(spec);
   if (!controller.ok()) return Out::failure(controller.status(), controller.message());
   auto sensors = detail::make_bench_sensors(spec);
   if (!sensors.ok()) return Out::failure(sensors.status(), sensors.message());
-  detail::AnyController& ctrl = controller.value();
+  BenchController& ctrl = controller.value();
   detail::BenchSensors& sens = sensors.value();
 
   const int planned = static_cast<int>(std::lround(spec.duration / spec.Ts));

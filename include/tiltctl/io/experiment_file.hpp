@@ -726,6 +726,42 @@ inline bool read_reference_table(TomlFieldReader& rd, const toml::table& t,
          read_reference_steps(rd, t, "theta2_deg", out.theta2_reference);
 }
 
+/// The top-level tables of an experiment file.
+inline constexpr std::array<std::string_view, 6> kExperimentSections = {
+    {"experiment", "plant", "initial", "sensors", "controller", "reference"}};
+
+/// Reads the experiment tables ([experiment], [plant], [initial], [sensors], [controller],
+/// [reference]) of a parsed document into `out`; other top-level keys are the caller's to
+/// check (parse_experiment refuses them, the bench firmware's configuration adds its own
+/// tables). \return false with the first failure in `rd`. Design time.
+inline bool read_experiment_sections(TomlFieldReader& rd, const toml::table& root,
+                                     bench::ExperimentSpec& out) {
+  const toml::table* experiment =
+      experiment_section(rd, root, "experiment", true, "with name and duration");
+  if (experiment == nullptr || !read_experiment_table(rd, *experiment, out)) return false;
+  const toml::table* plant = experiment_section(
+      rd, root, "plant", true,
+      "with parameters = \"identified\", \"calculated\" or \"lqt_design\"");
+  if (plant == nullptr || !read_plant_table(rd, *plant, out.plant)) return false;
+  out.initial_state = bench::hover_state(out.plant);
+  if (const toml::table* t = experiment_section(rd, root, "initial", false, "")) {
+    if (!read_initial_table(rd, *t, out.initial_state)) return false;
+  }
+  if (!rd.ok()) return false;
+  if (const toml::table* t = experiment_section(rd, root, "sensors", false, "")) {
+    if (!read_sensors_table(rd, *t, out.sensors)) return false;
+  }
+  if (!rd.ok()) return false;
+  const toml::table* controller = experiment_section(
+      rd, root, "controller", true,
+      "with type = \"attitude_lqr\", \"lqt_fixed\", \"lqt_tilt\" or \"decoupled\"");
+  if (controller == nullptr || !read_controller_table(rd, *controller, out)) return false;
+  if (const toml::table* t = experiment_section(rd, root, "reference", false, "")) {
+    if (!read_reference_table(rd, *t, out)) return false;
+  }
+  return rd.ok();
+}
+
 }  // namespace detail
 
 // ---------------------------------------------------------------------------------------------
@@ -737,41 +773,10 @@ inline Result<bench::ExperimentSpec> parse_experiment(std::string_view text,
   auto bad = [](const std::string& m) { return Out::failure(Status::InvalidArgument, m); };
   const detail::TomlDocument doc = detail::parse_toml(text, source);
   if (!doc.error.empty()) return bad(doc.error);
-  const toml::table& root = doc.root;
   detail::TomlFieldReader rd(source);
-  if (!rd.only_keys(root, "",
-                    {"experiment", "plant", "initial", "sensors", "controller", "reference"})) {
-    return bad(rd.error());
-  }
+  if (!rd.only_keys_in(doc.root, "", detail::kExperimentSections)) return bad(rd.error());
   bench::ExperimentSpec out;
-  const toml::table* experiment =
-      detail::experiment_section(rd, root, "experiment", true, "with name and duration");
-  if (experiment == nullptr || !detail::read_experiment_table(rd, *experiment, out)) {
-    return bad(rd.error());
-  }
-  const toml::table* plant = detail::experiment_section(
-      rd, root, "plant", true,
-      "with parameters = \"identified\", \"calculated\" or \"lqt_design\"");
-  if (plant == nullptr || !detail::read_plant_table(rd, *plant, out.plant)) return bad(rd.error());
-  out.initial_state = bench::hover_state(out.plant);
-  if (const toml::table* t = detail::experiment_section(rd, root, "initial", false, "")) {
-    if (!detail::read_initial_table(rd, *t, out.initial_state)) return bad(rd.error());
-  }
-  if (!rd.ok()) return bad(rd.error());
-  if (const toml::table* t = detail::experiment_section(rd, root, "sensors", false, "")) {
-    if (!detail::read_sensors_table(rd, *t, out.sensors)) return bad(rd.error());
-  }
-  if (!rd.ok()) return bad(rd.error());
-  const toml::table* controller = detail::experiment_section(
-      rd, root, "controller", true,
-      "with type = \"attitude_lqr\", \"lqt_fixed\", \"lqt_tilt\" or \"decoupled\"");
-  if (controller == nullptr || !detail::read_controller_table(rd, *controller, out)) {
-    return bad(rd.error());
-  }
-  if (const toml::table* t = detail::experiment_section(rd, root, "reference", false, "")) {
-    if (!detail::read_reference_table(rd, *t, out)) return bad(rd.error());
-  }
-  if (!rd.ok()) return bad(rd.error());
+  if (!detail::read_experiment_sections(rd, doc.root, out)) return bad(rd.error());
   return out;
 }
 

@@ -230,6 +230,13 @@ class TomlFieldReader {
   /// Refuses keys of `table` that are not in `allowed` (typos must not be ignored silently).
   bool only_keys(const toml::table& table, const std::string& prefix,
                  std::initializer_list<std::string_view> allowed) {
+    return only_keys_in(table, prefix, allowed);
+  }
+
+  /// The same for any range of `std::string_view` (an array, a vector: readers that extend
+  /// another reader's list of keys).
+  template <class Range>
+  bool only_keys_in(const toml::table& table, const std::string& prefix, const Range& allowed) {
     for (auto&& [k, node] : table) {
       bool known = false;
       for (std::string_view a : allowed) known = known || k.str() == a;
