@@ -8,7 +8,9 @@
 #      clang at -O0 with -fsanitize=address,undefined and Eigen's assertions (a second compiler
 #      for free: clang has refused C++ that g++ accepts; -O0 builds in a quarter of the time of
 #      g++ -O1, and these tests run in about two minutes even so);
-#   3. every libFuzzer target for FUZZ_SECONDS each (default 20).
+#   3. the BeagleBone cross build of the firmware, its self-test and a short simulated run
+#      under qemu-arm;
+#   4. every libFuzzer target for FUZZ_SECONDS each (default 20).
 # This split keeps CI within its 30-minute budget on 2 cores. Exits non-zero on the first
 # failure. TILTCTL_QUICK=1 runs step 1 only, with every module's tests in it.
 set -euo pipefail
@@ -43,6 +45,23 @@ CXX=clang++ cmake -S . -B build-sanitize -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FL
 cmake --build build-sanitize -j "$jobs"
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
   ctest --test-dir build-sanitize -j "$jobs" --output-on-failure
+
+echo "== BeagleBone cross build (armhf) of trbc-bench, run under qemu-arm as a Cortex-A8"
+# The board binary (-mcpu=cortex-a8 -mfpu=neon -mfloat-abi=hard): its self-test and a short
+# simulated experiment. QEMU_CPU makes instructions the A8 lacks fail here, not on the board.
+JOBS="$jobs" bash scripts/cross-build.sh build-armhf trbc_bench
+armhf_run() {
+  QEMU_CPU=cortex-a8 qemu-arm -L /usr/arm-linux-gnueabihf \
+    build-armhf/examples/bench_firmware/trbc-bench "$@"
+}
+armhf_out=$(mktemp -d)
+armhf_run --config examples/bench_firmware/config/sim_sec8_5_2.toml --backend sim --self-test \
+  --lock "$armhf_out/lock"
+armhf_run --config examples/bench_firmware/config/sim_sec8_5_2.toml --backend sim \
+  --duration 4 --lock "$armhf_out/lock" --log "$armhf_out/run.csv"
+rows=$(($(wc -l <"$armhf_out/run.csv") - 1))
+[ "$rows" -eq 200 ] || { echo "armhf run logged $rows rows, not 200"; exit 1; }
+rm -rf "$armhf_out"
 
 echo "== Fuzzing (${FUZZ_SECONDS:-20} s per target)"
 bash scripts/fuzz.sh "${FUZZ_SECONDS:-20}"
