@@ -47,6 +47,11 @@ endif()
 if(TARGET tiltctl_firmware_tests)
   target_include_directories(tiltctl_firmware_tests PRIVATE
                              ${PROJECT_SOURCE_DIR}/examples/bench_firmware)
+  # One RUN iteration allocates nothing (test_bench_app.cpp): the runtime tests' counter.
+  target_sources(tiltctl_firmware_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/runtime/alloc_counter.cpp)
+  set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/runtime/alloc_counter.cpp
+                              TARGET_DIRECTORY tiltctl_firmware_tests
+                              PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
   target_link_libraries(tiltctl_firmware_tests PRIVATE tiltctl::vehicle_io)
 endif()
 

@@ -10,7 +10,7 @@ endif()
 
 tiltctl_add_example(trbc_bench main.cpp LIBS tiltctl::vehicle_io CLI11::CLI11)
 set_target_properties(trbc_bench PROPERTIES OUTPUT_NAME trbc-bench)
-target_include_directories(trbc_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(trbc_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/..)
 
 if(TILTCTL_INSTALL)
   include(GNUInstallDirs)

@@ -21,6 +21,7 @@
 #include <tiltctl/io/detail/quoted_string.hpp>
 #include <tiltctl/version.hpp>
 
+#include "common/parse_command_line.hpp"
 #include "trbc/app/bench_app.hpp"
 #include "trbc/app/bench_drivers.hpp"
 #include "trbc/app/config.hpp"
@@ -180,21 +181,9 @@ int main(int argc, char** argv) {
   app.add_flag("--realtime", o.realtime,
                "sim: pace the simulated bench on the wall clock (so signals can stop it)");
   app.add_flag("--json", o.json, "print the report as one JSON object on stdout");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::CallForHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::CallForAllHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::CallForVersion& e) {
-    return app.exit(e);
-  } catch (const CLI::ParseError& e) {
-    std::string what = e.what();
-    for (char& c : what)
-      if (c == '\n') c = ' ';
-    error(what + " (see --help)");
-    return kExitBadInput;
-  }
+  if (const auto exit_code = tiltctl_examples::parse_command_line(app, argc, argv, "trbc-bench",
+                                                                    kExitBadInput))
+    return *exit_code;
   if (o.backend != "sim" && o.backend != "linux" &&
       !(o.backend.compare(0, 5, "fake:") == 0 && o.backend.size() > 5)) {
     error("--backend " + o.backend + ": give linux, fake:DIR or sim (see --help)");

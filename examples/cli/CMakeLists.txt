@@ -10,6 +10,7 @@ endif()
 tiltctl_add_example(tiltctl_cli main.cpp cmd_qp.cpp cmd_vehicle.cpp cmd_simulate.cpp
                     LIBS CLI11::CLI11 tiltctl::vehicle_io Threads::Threads)
 set_target_properties(tiltctl_cli PROPERTIES OUTPUT_NAME tiltctl)
+target_include_directories(tiltctl_cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/..)  # common/
 
 if(TILTCTL_INSTALL)
   include(GNUInstallDirs)

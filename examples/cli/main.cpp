@@ -8,6 +8,7 @@
 
 #include <tiltctl/version.hpp>
 
+#include "common/parse_command_line.hpp"
 #include "commands.hpp"
 
 int main(int argc, char** argv) {
@@ -19,21 +20,8 @@ int main(int argc, char** argv) {
   tiltctl_cli::add_vehicle_command(app, run);
   tiltctl_cli::add_simulate_command(app, run);
   tiltctl_cli::add_sweep_command(app, run);
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::CallForHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::CallForAllHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::CallForVersion& e) {
-    return app.exit(e);
-  } catch (const CLI::ParseError& e) {
-    // One line, like every other bad-input message of the tool.
-    std::string what = e.what();
-    for (char& c : what)
-      if (c == '\n') c = ' ';
-    std::fprintf(stderr, "tiltctl: %s (see --help)\n", what.c_str());
-    return tiltctl_cli::kExitBadInput;
-  }
+  if (const auto exit_code = tiltctl_examples::parse_command_line(app, argc, argv, "tiltctl",
+                                                                    tiltctl_cli::kExitBadInput))
+    return *exit_code;
   return run ? run() : tiltctl_cli::kExitBadInput;
 }

@@ -4,14 +4,12 @@
 // request mid-run → outputs safe within one period, the log up to the stop kept; (d) a
 // non-finite estimate → safe stop; (e) one RUN iteration allocates nothing.
 //
-// (e) counts allocations with a global operator new/delete replacement defined in this file:
-// it only counts and forwards to malloc/free, so every other test of this executable behaves
-// as before. No other file of tests/firmware may replace operator new.
+// (e) counts allocations with the runtime tests' global operator new counter
+// (tests/runtime/alloc_counter.cpp, linked into this executable too).
 #include "trbc/app/bench_app.hpp"
 
 #include <catch2/catch.hpp>
 
-#include <atomic>
 #include <cerrno>
 #include <chrono>
 #include <cmath>
@@ -21,53 +19,15 @@
 #include <fstream>
 #include <map>
 #include <memory>
-#include <new>
 #include <string>
 #include <vector>
 
 #include <tiltctl/bench/run_experiment.hpp>
 
+#include "tiltctl_test/no_allocation.hpp"
 #include "trbc/app/bench_drivers.hpp"
 #include "trbc/app/config.hpp"
 #include "trbc/sim/sim_bench.hpp"
-
-namespace test_bench_app {
-std::atomic<std::size_t> g_app_allocations{0};
-void* app_counted_allocate(std::size_t size) {
-  g_app_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
-  throw std::bad_alloc();
-}
-}  // namespace test_bench_app
-
-void* operator new(std::size_t size) { return test_bench_app::app_counted_allocate(size); }
-void* operator new[](std::size_t size) { return test_bench_app::app_counted_allocate(size); }
-void* operator new(std::size_t size, const std::nothrow_t&) noexcept {
-  test_bench_app::g_app_allocations.fetch_add(1, std::memory_order_relaxed);
-  return std::malloc(size == 0 ? 1 : size);
-}
-void* operator new[](std::size_t size, const std::nothrow_t&) noexcept {
-  test_bench_app::g_app_allocations.fetch_add(1, std::memory_order_relaxed);
-  return std::malloc(size == 0 ? 1 : size);
-}
-void* operator new(std::size_t size, std::align_val_t align) {
-  test_bench_app::g_app_allocations.fetch_add(1, std::memory_order_relaxed);
-  void* p = nullptr;
-  const std::size_t a = static_cast<std::size_t>(align) < sizeof(void*)
-                            ? sizeof(void*)
-                            : static_cast<std::size_t>(align);
-  if (posix_memalign(&p, a, size == 0 ? 1 : size) == 0) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t size, std::align_val_t align) { return operator new(size, align); }
-void operator delete(void* p, std::align_val_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::align_val_t) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
 
 namespace test_bench_app {
 
@@ -318,13 +278,13 @@ TEST_CASE("bench app: one RUN iteration allocates nothing", "[firmware][bench_ap
   rig.bench->set_observer(nullptr);  // the test's recorder allocates; the bench does not
   REQUIRE(rig.app.run_sample() == trbc::app::SampleOutcome::Continue);  // the first QP set-up
   REQUIRE(rig.app.loop().wait_next());
-  const std::size_t before = g_app_allocations.load();
+  const std::size_t before = tiltctl_test::allocation_count();
   bool ok = true;
   for (int k = 0; k < 600; ++k) {  // through the θ1 step at 10 s
     ok = rig.app.run_sample() == trbc::app::SampleOutcome::Continue && ok;
     ok = rig.app.loop().wait_next() && ok;
   }
-  const std::size_t allocations = g_app_allocations.load() - before;
+  const std::size_t allocations = tiltctl_test::allocation_count() - before;
   CHECK(ok);
   CHECK(allocations == 0);
   CHECK(rig.app.safe());
