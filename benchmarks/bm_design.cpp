@@ -3,11 +3,12 @@
 // Design time is not a loop timing; these figures say how long a start-up design takes.
 
 #include <algorithm>
-#include <random>
 
 #include <benchmark/benchmark.h>
 
 #include <tiltctl/control.hpp>
+
+#include "random_systems.hpp"
 
 namespace {
 
@@ -16,21 +17,12 @@ struct System {
 };
 
 System make_system(Eigen::Index n) {
-  std::mt19937 gen(static_cast<unsigned>(1000 + n));
-  std::normal_distribution<double> N(0.0, 1.0);
-  auto gaussian = [&](Eigen::Index r, Eigen::Index c) {
-    Eigen::MatrixXd M(r, c);
-    for (Eigen::Index j = 0; j < c; ++j)
-      for (Eigen::Index i = 0; i < r; ++i) M(i, j) = N(gen);
-    return M;
-  };
   const Eigen::Index m = n / 3 + 1, p = std::max<Eigen::Index>(1, n / 2);
+  const auto r = tiltctl_bench::random_system(n, m, p, 1.1, static_cast<unsigned>(1000 + n));
   System s;
-  s.A = gaussian(n, n);
-  Eigen::EigenSolver<Eigen::MatrixXd> es(s.A, false);
-  s.A *= 1.1 / es.eigenvalues().cwiseAbs().maxCoeff();
-  s.B = gaussian(n, m);
-  s.C = gaussian(p, n);
+  s.A = r.A;
+  s.B = r.B;
+  s.C = r.C;
   s.Q = Eigen::MatrixXd::Identity(n, n);
   s.R = Eigen::MatrixXd::Identity(m, m);
   s.Rn = Eigen::MatrixXd::Identity(p, p);

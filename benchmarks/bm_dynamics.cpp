@@ -4,30 +4,31 @@
 // 0, 1 (about its arm) or 2 (about mount y, then the tilted x) tilt joints, at a non-trivial
 // state (tilted, spinning up, rotating body), so that no term is skipped.
 //
-// BM_Dynamics_Step<n, joints>: one run-time model evaluation as a simulator calls it, i.e.
-//   rotor_wrench (every term) + rigid_body_derivatives.
-// BM_Dynamics_Jacobians<n, joints>: wrench_jacobians (∂w/∂f, ∂w/∂Ω, ∂w/∂Ω̇, ∂w/∂q, ∂w/∂q̇, ∂w/∂ω).
-// BM_Dynamics_Effectiveness<n, joints>: the 6×n effectiveness matrix B(q) (allocation input).
-// BM_Dynamics_Linearize<n, joints>: linearize_hover about the hover trim (design time).
+// BM_Dynamics_Step/rotors:<n>/joints:<j>: one run-time model evaluation as a simulator calls
+//   it, i.e. rotor_wrench (every term) + rigid_body_derivatives.
+// BM_Dynamics_Wrench/...: rotor_wrench alone (the 6-vector body wrench of all rotors).
+// BM_Dynamics_Jacobians/...: wrench_jacobians (∂w/∂f, ∂w/∂Ω, ∂w/∂Ω̇, ∂w/∂q, ∂w/∂q̇, ∂w/∂ω).
+// BM_Dynamics_Effectiveness/...: the 6×n effectiveness matrix B(q) (allocation input).
+// BM_Dynamics_Linearize/...: linearize_hover about the hover trim (design time; time per call).
 //
-// Run-time calls take tens of nanoseconds, below the clock's resolution per call, so the
-// distribution counters time batches of kBatch calls: p50_ns, p99_ns and max_ns are per call
-// over those batches, and the time column (manual time) is the mean per call.
+// Run-time calls: one benchmark iteration is a pass of 1000 calls, each timed 5 times and its
+// minimum kept (latency.hpp); the counters are the median, p99 and max of the per-call minima
+// in µs, the time column their mean. Every figure includes one steady_clock pair (about 20 ns
+// here, BM_Timer_Empty in bm_control).
 
-#include <algorithm>
 #include <array>
-#include <chrono>
-#include <cmath>
-#include <vector>
 
 #include <benchmark/benchmark.h>
 
 #include <tiltctl/dynamics.hpp>
 
+#include "latency.hpp"
+
 namespace {
 
-using Clock = std::chrono::steady_clock;
-constexpr int kBatch = 32;
+namespace tl = tiltctl_bench;
+constexpr int kCalls = 1000;
+constexpr int kRepeats = 5;
 
 template <int Nr>
 tiltctl::Vehicle<double, Nr> ring_vehicle(int joints) {
@@ -65,28 +66,11 @@ tiltctl::RotorState<double, Nr> busy_rotor_state() {
   return s;
 }
 
-/// Times `call` in batches and publishes per-call p50 / p99 / max counters.
+// A pass of kCalls calls, each the best of kRepeats (latency.hpp); no run-time state.
 template <class Call>
-void run_batched(benchmark::State& state, Call&& call) {
-  std::vector<double> per_call_ns;
-  per_call_ns.reserve(1 << 16);
-  for (auto _ : state) {
-    const auto t0 = Clock::now();
-    for (int k = 0; k < kBatch; ++k) call();
-    const auto t1 = Clock::now();
-    const double batch_s = std::chrono::duration<double>(t1 - t0).count();
-    state.SetIterationTime(batch_s / kBatch);
-    if (per_call_ns.size() < per_call_ns.capacity()) per_call_ns.push_back(1e9 * batch_s / kBatch);
-  }
-  if (per_call_ns.empty()) return;
-  std::sort(per_call_ns.begin(), per_call_ns.end());
-  auto at = [&](double q) {
-    const auto i = static_cast<std::size_t>(std::ceil(q * static_cast<double>(per_call_ns.size())));
-    return per_call_ns[std::min(per_call_ns.size() - 1, i == 0 ? 0 : i - 1)];
-  };
-  state.counters["p50_ns"] = at(0.5);
-  state.counters["p99_ns"] = at(0.99);
-  state.counters["max_ns"] = per_call_ns.back();
+void run_calls(benchmark::State& state, Call&& call) {
+  int none = 0;
+  tl::timed_pass(state, kCalls, kRepeats, none, [&](int&, int) { call(); });
 }
 
 template <int Nr>
@@ -100,11 +84,25 @@ void BM_Dynamics_Step(benchmark::State& state) {
   Eigen::Matrix<double, 6, 1> w;
   tiltctl::RigidBodyDerivative<double> xdot;
   const tiltctl::WrenchTerms terms{};
-  run_batched(state, [&] {
+  run_calls(state, [&] {
     benchmark::DoNotOptimize(rotors.Omega.data());
     tiltctl::rotor_wrench(vehicle, terms, rotors, body.omega_B, w);
     tiltctl::rigid_body_derivatives(vehicle, body, w, xdot);
     benchmark::DoNotOptimize(xdot);
+  });
+}
+
+template <int Nr>
+void BM_Dynamics_Wrench(benchmark::State& state) {
+  const auto vehicle = ring_vehicle<Nr>(static_cast<int>(state.range(0)));
+  auto rotors = busy_rotor_state<Nr>();
+  const Eigen::Vector3d omega(0.3, -0.4, 0.2);
+  Eigen::Matrix<double, 6, 1> w;
+  const tiltctl::WrenchTerms terms{};
+  run_calls(state, [&] {
+    benchmark::DoNotOptimize(rotors.Omega.data());
+    tiltctl::rotor_wrench(vehicle, terms, rotors, omega, w);
+    benchmark::DoNotOptimize(w);
   });
 }
 
@@ -115,7 +113,7 @@ void BM_Dynamics_Jacobians(benchmark::State& state) {
   const Eigen::Vector3d omega(0.3, -0.4, 0.2);
   tiltctl::WrenchJacobians<double, Nr> J;
   const tiltctl::WrenchTerms terms{};
-  run_batched(state, [&] {
+  run_calls(state, [&] {
     benchmark::DoNotOptimize(rotors.q.data());
     tiltctl::wrench_jacobians(vehicle, terms, rotors, omega, J);
     benchmark::DoNotOptimize(J);
@@ -128,7 +126,7 @@ void BM_Dynamics_Effectiveness(benchmark::State& state) {
   auto rotors = busy_rotor_state<Nr>();
   Eigen::Matrix<double, 6, Nr> B;
   const tiltctl::WrenchTerms terms{};
-  run_batched(state, [&] {
+  run_calls(state, [&] {
     benchmark::DoNotOptimize(rotors.q.data());
     tiltctl::effectiveness(vehicle, rotors.q, B, terms);
     benchmark::DoNotOptimize(B);
@@ -149,19 +147,24 @@ void BM_Dynamics_Linearize(benchmark::State& state) {
   }
 }
 
-#define TILTCTL_DYNAMICS_BENCHMARKS(NR)                                                         \
-  BENCHMARK_TEMPLATE(BM_Dynamics_Step, NR)->ArgName("joints")->DenseRange(0, 2)->UseManualTime(); \
-  BENCHMARK_TEMPLATE(BM_Dynamics_Jacobians, NR)                                                  \
-      ->ArgName("joints")                                                                       \
-      ->DenseRange(0, 2)                                                                        \
-      ->UseManualTime();                                                                        \
-  BENCHMARK_TEMPLATE(BM_Dynamics_Effectiveness, NR)                                              \
-      ->ArgName("joints")                                                                       \
-      ->DenseRange(0, 2)                                                                        \
-      ->UseManualTime();                                                                        \
-  BENCHMARK_TEMPLATE(BM_Dynamics_Linearize, NR)                                                  \
-      ->ArgName("joints")                                                                       \
-      ->DenseRange(0, 2)                                                                        \
+// Run-time calls: a pass of 1000 calls each; names BM_Dynamics_<Op>/rotors:<n>/joints:<j>.
+#define TILTCTL_DYNAMICS_RUNTIME(OP, NR)        \
+  BENCHMARK_TEMPLATE(BM_Dynamics_##OP, NR)      \
+      ->Name("BM_Dynamics_" #OP "/rotors:" #NR) \
+      ->ArgName("joints")                       \
+      ->DenseRange(0, 2)                        \
+      ->Iterations(1)                           \
+      ->UseManualTime()                         \
+      ->Unit(benchmark::kMicrosecond)
+#define TILTCTL_DYNAMICS_BENCHMARKS(NR)           \
+  TILTCTL_DYNAMICS_RUNTIME(Step, NR);             \
+  TILTCTL_DYNAMICS_RUNTIME(Wrench, NR);           \
+  TILTCTL_DYNAMICS_RUNTIME(Jacobians, NR);        \
+  TILTCTL_DYNAMICS_RUNTIME(Effectiveness, NR);    \
+  BENCHMARK_TEMPLATE(BM_Dynamics_Linearize, NR)   \
+      ->Name("BM_Dynamics_Linearize/rotors:" #NR) \
+      ->ArgName("joints")                         \
+      ->DenseRange(0, 2)                          \
       ->Unit(benchmark::kMicrosecond)
 
 TILTCTL_DYNAMICS_BENCHMARKS(2);

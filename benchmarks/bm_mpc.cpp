@@ -1,24 +1,22 @@
 // MPC step latency (docs/benchmarks.md, section MPC).
 //
-// BM_Mpc_Thesis_<variant>: the thesis problem of §8.5.2 (model 8.14 with the inner loop closed,
-// Nx = 18, Nu = 6, 0 <= alpha <= 0.3491 rad; 12 QP variables, 12 rows) in closed loop on its
-// own model, 800 samples with θ1 reference steps of +-10° every 4 s. Each step is timed 20
-// times from the same controller state (copied before the step; the warm start is part of that
-// state) and its minimum is kept; the counters are the median, p99 and max over the 800
-// per-step minima in microseconds (steady_clock around Mpc::step only: forming f and the
-// bounds, the QP solve, the first move). One benchmark iteration is one pass.
+// BM_Mpc_ThesisStep/<variant>: the thesis problem of §8.5.2 (model 8.14 with the inner loop
+// closed, Nx = 18, Nu = 6, 0 <= alpha <= 0.3491 rad; 12 QP variables, 12 rows) in closed loop
+// on its own model, 800 samples with θ1 reference steps of +-10° every 4 s. Each step is timed
+// 20 times from the same controller state (copied before the step; the warm start is part of
+// that state) and its minimum is kept (latency.hpp); the counters are the median, p99 and max
+// over the 800 per-step minima in microseconds (steady_clock around Mpc::step only: forming f
+// and the bounds, the QP solve, the first move). One benchmark iteration is one pass.
 //
-// BM_Mpc_Thesis_WarmFixedPreview: the same with the reference given as an 18-sample preview.
+// BM_Mpc_ThesisStep/WarmFixedPreview: the same with the reference given as an 18-sample preview.
 //
-// BM_Mpc_Sweep/<Nx>/<Nu>/<n>: the same measurement (5 repeats per step, 200 steps) on a chain
-// of n/2 masses (n states, m = max(1, n/4) force inputs on the first masses, their positions
-// as outputs, ZOH at 0.1 s), |u| <= 1, |du| <= 0.3, reference steps of +-1 every 50 samples
-// given as an Nx-sample preview (so that the horizon enters the run-time cost through F_r),
-// Eigen::Dynamic sizes.
+// BM_Mpc_SweepStep/Nx:<Nx>/Nu:<Nu>/n:<n>: the same measurement (5 repeats per step, 200 steps)
+// on a chain of n/2 masses (n states, m = max(1, n/4) force inputs on the first masses, their
+// positions as outputs, ZOH at 0.1 s), |u| <= 1, |du| <= 0.3, reference steps of +-1 every 50
+// samples given as an Nx-sample preview (so that the horizon enters the run-time cost through
+// F_r), Eigen::Dynamic sizes.
 
 #include <algorithm>
-#include <chrono>
-#include <cmath>
 #include <memory>
 #include <vector>
 
@@ -27,15 +25,11 @@
 #include <tiltctl/core/c2d.hpp>
 #include <tiltctl/mpc.hpp>
 
+#include "latency.hpp"
+
 namespace {
 
-using Clock = std::chrono::steady_clock;
-
-double percentile(std::vector<double> v, double q) {
-  std::sort(v.begin(), v.end());
-  const auto i = static_cast<std::size_t>(std::ceil(q * static_cast<double>(v.size()))) - 1;
-  return v[std::min(i, v.size() - 1)];
-}
+namespace tl = tiltctl_bench;
 
 // Model (8.14) with the inner attitude loop closed (tests/data/thesis_gains.json,
 // mpc_models_sec8_1.eq8_14), 8 significant digits are enough for a timing benchmark.
@@ -93,28 +87,18 @@ void closed_loop(benchmark::State& state, Ctrl& mpc, const Eigen::MatrixXd& A,
         r(i * ny) = static_cast<S>((((k + 1 + i) / period) % 2 == 0) ? amplitude : -amplitude);
       if (preview == 1) r(0) = static_cast<S>(level);
       const Eigen::Matrix<S, Eigen::Dynamic, 1> xs = x.cast<S>(), us = u.cast<S>();
-      *saved = mpc;
-      double best = 1e300;
-      for (int rep = 0; rep < repeats; ++rep) {
-        mpc = *saved;
-        if (cold) mpc.reset_working_set();
-        const auto t0 = Clock::now();
-        const tiltctl::Status st = mpc.step(xs, us, r);
-        const auto t1 = Clock::now();
-        benchmark::DoNotOptimize(st);
-        benchmark::DoNotOptimize(mpc.output().u.data());
-        best = std::min(best, std::chrono::duration<double, std::micro>(t1 - t0).count());
-      }
+      if (cold) mpc.reset_working_set();  // before the copy: every repeat starts cold
+      per_step[static_cast<std::size_t>(k)] = tl::best_of(repeats, mpc, *saved, [&](Ctrl& c) {
+        benchmark::DoNotOptimize(c.step(xs, us, r));
+        benchmark::DoNotOptimize(c.output().u.data());
+      });
       if (mpc.output().fallback) ++failures;
       iterations += mpc.output().iterations;
-      per_step[static_cast<std::size_t>(k)] = best;
       u = mpc.output().u.template cast<double>();
       x = A * x + B * u;
     }
   }
-  state.counters["median_us"] = percentile(per_step, 0.5);
-  state.counters["p99_us"] = percentile(per_step, 0.99);
-  state.counters["max_us"] = percentile(per_step, 1.0);
+  tl::report_latency(state, per_step);
   state.counters["mean_iterations"] = iterations / steps;
   state.counters["fallbacks"] = failures;
 }
@@ -154,11 +138,14 @@ void BM_Mpc_Thesis_WarmFixedFloat(benchmark::State& s) {
 void BM_Mpc_Thesis_WarmFixedPreview(benchmark::State& s) {
   thesis_benchmark<tiltctl::mpc::Mpc<double, 8, 2, 2, 12, 12>>(s, false, 18);
 }
-BENCHMARK(BM_Mpc_Thesis_WarmFixed)->Iterations(1)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_Mpc_Thesis_ColdFixed)->Iterations(1)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_Mpc_Thesis_WarmDynamic)->Iterations(1)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_Mpc_Thesis_WarmFixedFloat)->Iterations(1)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_Mpc_Thesis_WarmFixedPreview)->Iterations(1)->Unit(benchmark::kMillisecond);
+const tl::Pass kThesisPasses[] = {
+    {"BM_Mpc_ThesisStep/WarmFixed", BM_Mpc_Thesis_WarmFixed},
+    {"BM_Mpc_ThesisStep/ColdFixed", BM_Mpc_Thesis_ColdFixed},
+    {"BM_Mpc_ThesisStep/WarmDynamic", BM_Mpc_Thesis_WarmDynamic},
+    {"BM_Mpc_ThesisStep/WarmFixedFloat", BM_Mpc_Thesis_WarmFixedFloat},
+    {"BM_Mpc_ThesisStep/WarmFixedPreview", BM_Mpc_Thesis_WarmFixedPreview},
+};
+const bool kThesisRegistered = tl::register_passes(kThesisPasses);
 
 // Chain of n/2 unit masses, springs k = 4 and dampers c = 0.6 between neighbours and to a wall;
 // forces on the first m masses; their positions are the outputs.
@@ -209,7 +196,12 @@ void sweep_args(benchmark::internal::Benchmark* b) {
       for (int Nu : {2, 5, 10, 20})
         if (Nu <= Nx) b->Args({Nx, Nu, n});
 }
-BENCHMARK(BM_Mpc_Sweep)->Apply(sweep_args)->Iterations(1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Mpc_Sweep)
+    ->Name("BM_Mpc_SweepStep")
+    ->ArgNames({"Nx", "Nu", "n"})
+    ->Apply(sweep_args)
+    ->Iterations(1)
+    ->Unit(benchmark::kMillisecond);
 
 }  // namespace
 

@@ -1,18 +1,15 @@
 // QP solve latency (docs/benchmarks.md, section QP).
 //
-// BM_Qp_Sequence_{Warm,Cold}/<file>: the 500 QPs of an MPC closed-loop run
+// BM_Qp_Solve{Warm,Cold,WarmDynamic}/<file>: the 500 QPs of an MPC closed-loop run
 // (tests/data/qp_sequences). Each QP is solved 20 times from the same solver state (the
 // state after the previous QP, for warm; an empty working set, for cold) and its minimum is
 // kept; the counters are the median, p99 and max of those 500 per-QP times in microseconds,
 // and one benchmark iteration is one pass over the sequence. Run with --benchmark_repetitions
 // to get the median of several passes (the method of the sequences README).
 //
-// BM_Qp_Random/<n>/<m>: cold solves of seeded random problems of n variables and m rows (with
-// about a third of the constraints active), time per solve.
+// BM_Qp_SolveRandom/n:<n>/m:<m>: cold solves of seeded random problems of n variables and m
+// rows (with about a third of the constraints active), time per solve.
 
-#include <algorithm>
-#include <chrono>
-#include <cmath>
 #include <memory>
 #include <random>
 #include <string>
@@ -23,9 +20,11 @@
 #include <tiltctl/io/qp_file.hpp>
 #include <tiltctl/qp.hpp>
 
+#include "latency.hpp"
+
 namespace {
 
-using Clock = std::chrono::steady_clock;
+namespace tl = tiltctl_bench;
 
 const tiltctl::io::QpSequence<double>& sequence(const std::string& name) {
   static std::vector<std::pair<std::string, tiltctl::io::QpSequence<double>>> cache;
@@ -39,12 +38,6 @@ const tiltctl::io::QpSequence<double>& sequence(const std::string& name) {
   }
   cache.emplace_back(name, std::move(r.value()));
   return cache.back().second;
-}
-
-double percentile(std::vector<double> v, double q) {
-  std::sort(v.begin(), v.end());
-  const auto i = static_cast<std::size_t>(std::ceil(q * static_cast<double>(v.size()))) - 1;
-  return v[std::min(i, v.size() - 1)];
 }
 
 template <int Nv, int Nc>
@@ -78,26 +71,18 @@ void sequence_benchmark(benchmark::State& state, const std::string& file, bool w
     iterations = 0;
     for (std::size_t k = 0; k < qps.size(); ++k) {
       const Qp& q = qps[k];
-      *saved = *solver;  // the state the solve of QP k starts from
-      double best = 1e300;
-      for (int r = 0; r < kRepeats; ++r) {
-        *solver = *saved;
-        if (!warm) solver->reset_working_set();
-        const auto t0 = Clock::now();
-        const tiltctl::Status st = solver->solve(q.f, q.lb, q.ub, q.lbA, q.ubA);
-        const auto t1 = Clock::now();
+      if (!warm) solver->reset_working_set();  // before the copy: every repeat starts cold
+      tiltctl::Status st = tiltctl::Status::Ok;
+      per_qp[k] = tl::best_of(kRepeats, *solver, *saved, [&](Solver& sv) {
+        st = sv.solve(q.f, q.lb, q.ub, q.lbA, q.ubA);
         benchmark::DoNotOptimize(st);
-        benchmark::DoNotOptimize(solver->x().data());
-        if (st != tiltctl::Status::Ok) ++failures;
-        best = std::min(best, std::chrono::duration<double, std::micro>(t1 - t0).count());
-      }
-      per_qp[k] = best;
+        benchmark::DoNotOptimize(sv.x().data());
+      });
+      if (st != tiltctl::Status::Ok) ++failures;
       iterations += solver->iterations();
     }
   }
-  state.counters["median_us"] = percentile(per_qp, 0.5);
-  state.counters["p99_us"] = percentile(per_qp, 0.99);
-  state.counters["max_us"] = percentile(per_qp, 1.0);
+  tl::report_latency(state, per_qp);
   state.counters["mean_iterations"] = iterations / static_cast<double>(qps.size());
   state.counters["failures"] = failures;
 }
@@ -120,12 +105,15 @@ void BM_Qp_Sequence_WarmDynamic_mpc18x6(benchmark::State& s) {
 void BM_Qp_Sequence_WarmDynamic_mpc40x20(benchmark::State& s) {
   sequence_benchmark<Eigen::Dynamic, Eigen::Dynamic>(s, "mpc40x20.qps", true);
 }
-BENCHMARK(BM_Qp_Sequence_Warm_mpc18x6)->Iterations(1)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_Qp_Sequence_Cold_mpc18x6)->Iterations(1)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_Qp_Sequence_WarmDynamic_mpc18x6)->Iterations(1)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_Qp_Sequence_Warm_mpc40x20)->Iterations(1)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_Qp_Sequence_Cold_mpc40x20)->Iterations(1)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_Qp_Sequence_WarmDynamic_mpc40x20)->Iterations(1)->Unit(benchmark::kMillisecond);
+const tl::Pass kSequencePasses[] = {
+    {"BM_Qp_SolveWarm/mpc18x6", BM_Qp_Sequence_Warm_mpc18x6},
+    {"BM_Qp_SolveCold/mpc18x6", BM_Qp_Sequence_Cold_mpc18x6},
+    {"BM_Qp_SolveWarmDynamic/mpc18x6", BM_Qp_Sequence_WarmDynamic_mpc18x6},
+    {"BM_Qp_SolveWarm/mpc40x20", BM_Qp_Sequence_Warm_mpc40x20},
+    {"BM_Qp_SolveCold/mpc40x20", BM_Qp_Sequence_Cold_mpc40x20},
+    {"BM_Qp_SolveWarmDynamic/mpc40x20", BM_Qp_Sequence_WarmDynamic_mpc40x20},
+};
+const bool kSequencesRegistered = tl::register_passes(kSequencePasses);
 
 // Random problems: SPD H (condition 1e2), Gaussian A, box and two-sided row bounds around a
 // feasible point, unconstrained minimiser pushed outside so constraints become active.
@@ -180,6 +168,8 @@ void BM_Qp_Random(benchmark::State& state) {
   state.counters["mean_iterations"] = iterations / static_cast<double>(solves);
 }
 BENCHMARK(BM_Qp_Random)
+    ->Name("BM_Qp_SolveRandom")
+    ->ArgNames({"n", "m"})
     ->Args({5, 10})
     ->Args({10, 20})
     ->Args({20, 40})
