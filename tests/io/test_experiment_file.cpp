@@ -557,6 +557,10 @@ TEST_CASE("experiment files: ranges, types and structure are checked", "[io][exp
       {v + "[plant.extra]\n", "10:8: key \"plant.extra\": unknown key"},
       {v + "x = [1,\n", "10:9: TOML syntax error"},
       {v + "\xc3\xa9 = 1\n", "10:1: TOML syntax error: non-ASCII character"},
+      // A quote that cannot begin a string (toml++ scans it as part of a bare value): the
+      // non-ASCII bytes after it are refused before toml++'s Unicode test sees them.
+      {v + "a = 13.5x\"\xef\xbb\xbb\"\n", "10:11: TOML syntax error: non-ASCII character"},
+      {v + "x = \"a\" \"\xc3\xa9\"\n", "10:10: TOML syntax error: non-ASCII character"},
   };
   for (const Case& c : cases) {
     INFO(c.text);
@@ -694,4 +698,20 @@ TEST_CASE("experiment files: control characters are refused before toml++ sees t
           std::string::npos);
   }
   CHECK(exp_parse(std::string(kExpValid) + "# a tab\there\n").ok());
+}
+
+TEST_CASE("experiment files: non-ASCII text is accepted in strings and comments only",
+          "[io][experiment_file]") {
+  // toml++ 3.3 reaches unreachable code when its Unicode whitespace test meets some code
+  // points outside strings (found by fuzzing), so those are refused first; TOML allows
+  // non-ASCII bytes nowhere else anyway.
+  const std::string theta_step = "\xce\xb8" "1 10\xc2\xb0 step";  // "θ1 10° step"
+  const auto ok = exp_parse(
+      exp_with("name = \"ok\"", "name = \"ok\"\ndescription = \"" + theta_step + "\"  # \xce\xb8"));
+  INFO(ok.message());
+  REQUIRE(ok.ok());
+  CHECK(ok.value().description == theta_step);
+  const auto quoted_key = exp_parse(exp_with("name = \"ok\"", "name = \"ok\"\n\"n\xc3\xa4me\" = 1"));
+  CHECK_FALSE(quoted_key.ok());  // a quoted key is a string: it reaches the unknown-key check
+  CHECK(std::string(quoted_key.message()).find("unknown key") != std::string::npos);
 }

@@ -84,32 +84,40 @@ struct TomlDocument {
 /// and multi-line literal strings (line 0 when there is none). TOML allows none there except
 /// inside multi-line basic strings, which tiltctl's files do not need; refusing them before
 /// toml++ sees them avoids toml++ 3.3's unreachable code in its Unicode whitespace test
-/// (undefined behaviour found by fuzzing).
+/// (undefined behaviour found by fuzzing). A quote opens a string only where TOML lets one
+/// begin (a key at the start of a line, or after `=`, `[`, `{`, `,` or `.`): elsewhere, as in
+/// `x = 1.5abc"é`, toml++ scans the bytes as part of a bare value, and so does this check.
 inline std::pair<std::size_t, std::size_t> toml_stray_non_ascii(std::string_view text) noexcept {
   enum class In { Code, Comment, Basic, Literal, MultiLiteral, MultiBasic };
   In in = In::Code;
   std::size_t line = 1, line_start = 0;
+  char last_code = '\n';  // the last non-blank byte of code on this line ('\n': none yet)
   for (std::size_t i = 0; i < text.size(); ++i) {
     const char c = text[i];
     if (c == '\n') {
       if (in != In::MultiLiteral && in != In::MultiBasic) in = In::Code;
       ++line;
       line_start = i + 1;
+      last_code = '\n';
       continue;
     }
     const bool ascii = static_cast<unsigned char>(c) < 0x80;
     switch (in) {
-      case In::Code:
+      case In::Code: {
         if (!ascii) return {line, i - line_start + 1};
+        const bool string_may_begin = last_code == '\n' || last_code == '=' || last_code == '[' ||
+                                      last_code == '{' || last_code == ',' || last_code == '.';
+        if (c != ' ' && c != '\t' && c != '\r') last_code = c;
         if (c == '#') {
           in = In::Comment;
-        } else if (c == '"' || c == '\'') {
+        } else if ((c == '"' || c == '\'') && string_may_begin) {
           const bool triple = text.substr(i, 3) == (c == '"' ? "\"\"\"" : "'''");
           in = c == '"' ? (triple ? In::MultiBasic : In::Basic)
                         : (triple ? In::MultiLiteral : In::Literal);
           if (triple) i += 2;
         }
         break;
+      }
       case In::Comment:
         break;
       case In::Basic:
@@ -117,14 +125,16 @@ inline std::pair<std::size_t, std::size_t> toml_stray_non_ascii(std::string_view
           if (i + 1 < text.size() && text[i + 1] != '\n') ++i;  // an escape, not a line end
         } else if (c == '"') {
           in = In::Code;
+          last_code = c;
         }
         break;
       case In::Literal:
-        if (c == '\'') in = In::Code;
+        if (c == '\'') in = In::Code, last_code = c;
         break;
       case In::MultiLiteral:
         if (text.substr(i, 3) == "'''") {
           in = In::Code;
+          last_code = c;
           i += 2;
         }
         break;
@@ -134,6 +144,7 @@ inline std::pair<std::size_t, std::size_t> toml_stray_non_ascii(std::string_view
           if (i + 1 < text.size() && text[i + 1] != '\n') ++i;  // an escape, not a line end
         } else if (text.substr(i, 3) == "\"\"\"") {
           in = In::Code;
+          last_code = c;
           i += 2;
         }
         break;
