@@ -128,7 +128,7 @@ def main():
                      f'lc rgb "{c}" title "n={states} Nu={nu}"')
     if thesis:
         lines.append(f'"{thesis_path}" using 1:2 with points pt 7 ps 2 lc rgb "black" '
-                     'title "thesis 8.5.2"')
+                     'title "the §8.5.2 MPC (Nx=18, Nu=6), ours"')
     with open(os.path.join(out_dir, "horizon.gp"), "w") as f:
         f.write('set terminal pngcairo size 960,600 noenhanced font ",10"\n')
         f.write(f'set output "{os.path.join(out_dir, "horizon.png")}"\n')
