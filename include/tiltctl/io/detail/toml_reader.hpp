@@ -85,13 +85,16 @@ struct TomlDocument {
 /// inside multi-line basic strings, which tiltctl's files do not need; refusing them before
 /// toml++ sees them avoids toml++ 3.3's unreachable code in its Unicode whitespace test
 /// (undefined behaviour found by fuzzing). A quote opens a string only where TOML lets one
-/// begin (a key at the start of a line, or after `=`, `[`, `{`, `,` or `.`): elsewhere, as in
-/// `x = 1.5abc"é`, toml++ scans the bytes as part of a bare value, and so does this check.
+/// begin: at the start of a line, after `=`, `[`, `{` or `,`, and after the `.` of a dotted
+/// key (before the line's `=`, outside value arrays). Elsewhere, as in `x = 1.5abc"é` or
+/// `x = 13."é"`, toml++ scans the bytes as part of a bare value, and so does this check.
 inline std::pair<std::size_t, std::size_t> toml_stray_non_ascii(std::string_view text) noexcept {
   enum class In { Code, Comment, Basic, Literal, MultiLiteral, MultiBasic };
   In in = In::Code;
   std::size_t line = 1, line_start = 0;
   char last_code = '\n';  // the last non-blank byte of code on this line ('\n': none yet)
+  bool equals_on_line = false;  // a `=` was seen on this line (what follows is a value)
+  int value_arrays = 0;         // open `[` of array values (they span lines)
   for (std::size_t i = 0; i < text.size(); ++i) {
     const char c = text[i];
     if (c == '\n') {
@@ -99,15 +102,21 @@ inline std::pair<std::size_t, std::size_t> toml_stray_non_ascii(std::string_view
       ++line;
       line_start = i + 1;
       last_code = '\n';
+      equals_on_line = false;
       continue;
     }
     const bool ascii = static_cast<unsigned char>(c) < 0x80;
     switch (in) {
       case In::Code: {
         if (!ascii) return {line, i - line_start + 1};
+        const bool in_key = !equals_on_line && value_arrays == 0;
         const bool string_may_begin = last_code == '\n' || last_code == '=' || last_code == '[' ||
-                                      last_code == '{' || last_code == ',' || last_code == '.';
+                                      last_code == '{' || last_code == ',' ||
+                                      (last_code == '.' && in_key);
         if (c != ' ' && c != '\t' && c != '\r') last_code = c;
+        if (c == '=') equals_on_line = true;
+        if (c == '[' && !in_key) ++value_arrays;  // not a table header
+        if (c == ']' && value_arrays > 0) --value_arrays;
         if (c == '#') {
           in = In::Comment;
         } else if ((c == '"' || c == '\'') && string_may_begin) {
