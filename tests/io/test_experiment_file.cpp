@@ -563,6 +563,7 @@ TEST_CASE("experiment files: ranges, types and structure are checked", "[io][exp
       {v + "x = \"a\" \"\xc3\xa9\"\n", "10:10: TOML syntax error: non-ASCII character"},
       {v + "a = 13.\"\xef\xbb\xbb\"\n", "10:9: TOML syntax error: non-ASCII character"},
       {v + "a = [1,\n 13.\"\xef\xbb\xbb\"]\n", "11:6: TOML syntax error: non-ASCII character"},
+      {v + "a = [1, 31='\xd0\x91']\n", "10:13: TOML syntax error: non-ASCII character"},
   };
   for (const Case& c : cases) {
     INFO(c.text);
@@ -716,6 +717,11 @@ TEST_CASE("experiment files: non-ASCII text is accepted in strings and comments 
   const auto quoted_key = exp_parse(exp_with("name = \"ok\"", "name = \"ok\"\n\"n\xc3\xa4me\" = 1"));
   CHECK_FALSE(quoted_key.ok());  // a quoted key is a string: it reaches the unknown-key check
   CHECK(std::string(quoted_key.message()).find("unknown key") != std::string::npos);
+  // An empty array, an inline table and a multi-line array before the string change nothing.
+  const auto after_arrays = exp_parse(exp_with(
+      "name = \"ok\"", "name = \"ok\"\nx = []\ny = {a = [1, \"\xc3\xa9\"]}\nz = [\n 1,\n]\n"
+                       "description = \"" + theta_step + "\""));
+  CHECK(std::string(after_arrays.message()).find("unknown key") != std::string::npos);
   const auto dotted_key = exp_parse(exp_with("name = \"ok\"", "name = \"ok\"\nx.\"\xc3\xa9\" = 1"));
   CHECK(std::string(dotted_key.message()).find("unknown key") != std::string::npos);
 }

@@ -84,46 +84,71 @@ struct TomlDocument {
 /// and multi-line literal strings (line 0 when there is none). TOML allows none there except
 /// inside multi-line basic strings, which tiltctl's files do not need; refusing them before
 /// toml++ sees them avoids toml++ 3.3's unreachable code in its Unicode whitespace test
-/// (undefined behaviour found by fuzzing). A quote opens a string only where TOML lets one
-/// begin: at the start of a line, after `=`, `[`, `{` or `,`, and after the `.` of a dotted
-/// key (before the line's `=`, outside value arrays). Elsewhere, as in `x = 1.5abc"é` or
-/// `x = 13."é"`, toml++ scans the bytes as part of a bare value, and so does this check.
+/// (undefined behaviour found by fuzzing). Where a string begins follows TOML's grammar, as
+/// toml++ reads it up to its first error: a quote opens a string only where a key or a value
+/// begins; a value that does not begin with a quote, `[` or `{` is a bare value (number, bool,
+/// date) running to the next blank, `,`, `]`, `}` or `#`, and toml++ tests every byte of that
+/// run as code (so `x = 13."é"` and `x = [1, 31='é']` are refused here).
 inline std::pair<std::size_t, std::size_t> toml_stray_non_ascii(std::string_view text) noexcept {
-  enum class In { Code, Comment, Basic, Literal, MultiLiteral, MultiBasic };
+  enum class In { Code, Comment, Basic, Literal, MultiLiteral, MultiBasic, BareValue };
+  enum class Expect { Key, Value, Other };  // what a token starting here would be
+  constexpr int kMaxDepth = 64;             // nested arrays / inline tables followed
+  bool is_table[kMaxDepth] = {};            // per open container: inline table (else array)
+  int depth = 0;
   In in = In::Code;
+  Expect expect = Expect::Key;
   std::size_t line = 1, line_start = 0;
-  char last_code = '\n';  // the last non-blank byte of code on this line ('\n': none yet)
-  bool equals_on_line = false;  // a `=` was seen on this line (what follows is a value)
-  int value_arrays = 0;         // open `[` of array values (they span lines)
+  const auto blank = [](char ch) { return ch == ' ' || ch == '\t' || ch == '\r'; };
   for (std::size_t i = 0; i < text.size(); ++i) {
     const char c = text[i];
     if (c == '\n') {
-      if (in != In::MultiLiteral && in != In::MultiBasic) in = In::Code;
+      if (in == In::BareValue) in = In::Code, expect = Expect::Other;
+      const bool multi_line = in == In::MultiLiteral || in == In::MultiBasic;
+      if (!multi_line) in = In::Code;
+      // A new line starts a key, unless an array value is still open (then it goes on).
+      if (!multi_line && depth == 0) expect = Expect::Key;
       ++line;
       line_start = i + 1;
-      last_code = '\n';
-      equals_on_line = false;
       continue;
     }
     const bool ascii = static_cast<unsigned char>(c) < 0x80;
     switch (in) {
+      case In::BareValue:
+        if (!ascii) return {line, i - line_start + 1};
+        if (!(blank(c) || c == ',' || c == ']' || c == '}' || c == '#')) break;
+        in = In::Code;
+        expect = Expect::Other;
+        [[fallthrough]];
       case In::Code: {
         if (!ascii) return {line, i - line_start + 1};
-        const bool in_key = !equals_on_line && value_arrays == 0;
-        const bool string_may_begin = last_code == '\n' || last_code == '=' || last_code == '[' ||
-                                      last_code == '{' || last_code == ',' ||
-                                      (last_code == '.' && in_key);
-        if (c != ' ' && c != '\t' && c != '\r') last_code = c;
-        if (c == '=') equals_on_line = true;
-        if (c == '[' && !in_key) ++value_arrays;  // not a table header
-        if (c == ']' && value_arrays > 0) --value_arrays;
+        if (blank(c)) break;
         if (c == '#') {
           in = In::Comment;
-        } else if ((c == '"' || c == '\'') && string_may_begin) {
-          const bool triple = text.substr(i, 3) == (c == '"' ? "\"\"\"" : "'''");
+        } else if (c == '"' || c == '\'') {
+          if (expect == Expect::Other) break;  // toml++ stops here with an error
+          const bool triple = text.substr(i, 3) == (c == '"' ? "\"\"\"" : "\'\'\'");
           in = c == '"' ? (triple ? In::MultiBasic : In::Basic)
                         : (triple ? In::MultiLiteral : In::Literal);
           if (triple) i += 2;
+        } else if ((c == ']' || c == '}') && depth > 0) {
+          --depth;
+          expect = Expect::Other;
+        } else if (c == ',' && depth > 0) {
+          expect = depth <= kMaxDepth && is_table[depth - 1] ? Expect::Key : Expect::Value;
+        } else if (expect == Expect::Value && (c == '[' || c == '{')) {
+          if (depth < kMaxDepth) is_table[depth] = c == '{';
+          ++depth;
+          if (c == '{') expect = Expect::Key;
+        } else if (expect == Expect::Value) {
+          in = In::BareValue;
+        } else if (c == '=') {
+          expect = expect == Expect::Key ? Expect::Value : Expect::Other;
+        } else if (expect == Expect::Key && (c == '.' || c == '[')) {
+          // dotted keys and table headers: a key part follows
+        } else if (expect == Expect::Key &&
+                   !((c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') ||
+                     c == '_' || c == '-')) {
+          expect = Expect::Other;  // a header's `]`, or a syntax error
         }
         break;
       }
@@ -134,16 +159,19 @@ inline std::pair<std::size_t, std::size_t> toml_stray_non_ascii(std::string_view
           if (i + 1 < text.size() && text[i + 1] != '\n') ++i;  // an escape, not a line end
         } else if (c == '"') {
           in = In::Code;
-          last_code = c;
+          if (expect == Expect::Value) expect = Expect::Other;
         }
         break;
       case In::Literal:
-        if (c == '\'') in = In::Code, last_code = c;
+        if (c == '\'') {
+          in = In::Code;
+          if (expect == Expect::Value) expect = Expect::Other;
+        }
         break;
       case In::MultiLiteral:
-        if (text.substr(i, 3) == "'''") {
+        if (text.substr(i, 3) == "\'\'\'") {
           in = In::Code;
-          last_code = c;
+          expect = Expect::Other;
           i += 2;
         }
         break;
@@ -153,7 +181,7 @@ inline std::pair<std::size_t, std::size_t> toml_stray_non_ascii(std::string_view
           if (i + 1 < text.size() && text[i + 1] != '\n') ++i;  // an escape, not a line end
         } else if (text.substr(i, 3) == "\"\"\"") {
           in = In::Code;
-          last_code = c;
+          expect = Expect::Other;
           i += 2;
         }
         break;
