@@ -326,6 +326,24 @@ inline bool pulse_key(ExperimentTable& t, std::string_view name, double& us, dou
                   tiltctl::detail::format("a pulse in us within [%g, %g]", lo, hi));
 }
 
+// A pulse range [min, max] of an output: min < max, and max inside the PWM period.
+inline bool pulse_range_fits(ExperimentTable& s, double min_us, double max_us,
+                             std::uint64_t period_ns) {
+  if (!(min_us < max_us)) {
+    return s.fail(s.has("max_pulse_us") ? "max_pulse_us" : "min_pulse_us",
+                  tiltctl::detail::format("min_pulse_us = %g is not below max_pulse_us = %g; give "
+                                          "min < max",
+                                          min_us, max_us));
+  }
+  if (max_us * 1000.0 > static_cast<double>(period_ns)) {
+    return s.fail("max_pulse_us", tiltctl::detail::format(
+                                      "max_pulse_us = %g is longer than the period (%g us); give "
+                                      "a pulse <= period",
+                                      max_us, static_cast<double>(period_ns) * 1e-3));
+  }
+  return true;
+}
+
 inline bool read_esc(TomlFieldReader& rd, const toml::table& t, EscLimits& e) {
   if (!rd.only_keys(t, "esc", {"period_ns", "min_pulse_us", "max_pulse_us", "idle_pulse_us"}))
     return false;
@@ -336,23 +354,12 @@ inline bool read_esc(TomlFieldReader& rd, const toml::table& t, EscLimits& e) {
       !pulse_key(s, "max_pulse_us", e.max_pulse_us, 900, 2100) ||
       !pulse_key(s, "idle_pulse_us", e.idle_pulse_us, 900, 2100))
     return false;
-  if (!(e.min_pulse_us < e.max_pulse_us)) {
-    return s.fail(s.has("max_pulse_us") ? "max_pulse_us" : "min_pulse_us",
-                  tiltctl::detail::format("min_pulse_us = %g is not below max_pulse_us = %g; give "
-                                          "min < max",
-                                          e.min_pulse_us, e.max_pulse_us));
-  }
+  if (!pulse_range_fits(s, e.min_pulse_us, e.max_pulse_us, e.period_ns)) return false;
   if (e.idle_pulse_us > e.min_pulse_us) {
     return s.fail("idle_pulse_us",
                   tiltctl::detail::format("idle_pulse_us = %g is above min_pulse_us = %g: idle "
                                           "would spin the motor; give idle <= min",
                                           e.idle_pulse_us, e.min_pulse_us));
-  }
-  if (e.max_pulse_us * 1000.0 > static_cast<double>(e.period_ns)) {
-    return s.fail("max_pulse_us", tiltctl::detail::format(
-                                      "max_pulse_us = %g is longer than the period (%g us); give "
-                                      "a pulse <= period",
-                                      e.max_pulse_us, static_cast<double>(e.period_ns) * 1e-3));
   }
   return true;
 }
@@ -380,18 +387,7 @@ inline bool read_servo(TomlFieldReader& rd, const toml::table& t, ServoLimits& v
     if (us_per_deg[i] == 0.0) return s.fail("us_per_deg", "a slope of 0; give a non-zero slope");
     v.us_per_rad[i] = us_per_deg[i] / kRadPerDeg;
   }
-  if (!(v.min_pulse_us < v.max_pulse_us)) {
-    return s.fail(s.has("max_pulse_us") ? "max_pulse_us" : "min_pulse_us",
-                  tiltctl::detail::format("min_pulse_us = %g is not below max_pulse_us = %g; give "
-                                          "min < max",
-                                          v.min_pulse_us, v.max_pulse_us));
-  }
-  if (v.max_pulse_us * 1000.0 > static_cast<double>(v.period_ns)) {
-    return s.fail("max_pulse_us", tiltctl::detail::format(
-                                      "max_pulse_us = %g is longer than the period (%g us); give "
-                                      "a pulse <= period",
-                                      v.max_pulse_us, static_cast<double>(v.period_ns) * 1e-3));
-  }
+  if (!pulse_range_fits(s, v.min_pulse_us, v.max_pulse_us, v.period_ns)) return false;
   for (std::size_t i = 0; i < 2; ++i) {
     for (const double a : {v.min_angle, v.max_angle, 0.0}) {
       const double us = v.pulse_at_zero_us[i] + v.us_per_rad[i] * a;
