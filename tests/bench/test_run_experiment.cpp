@@ -1,10 +1,14 @@
 // The thesis experiments on the simulated bench (nonlinear plant, encoder quantisation, IMU
 // noise; seeds fixed): which claims the model reproduces, and the two it does not reproduce
-// as printed, asserted as what the model does (docs/reproduction.md gives the evidence).
+// as printed, asserted as what the model does (docs/reproduction.md gives the evidence); and the
+// bench's envelope: a run whose state leaves it ends as diverged, with where and when.
 
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
+#include <string>
+#include <vector>
 
 #include <tiltctl/bench/run_experiment.hpp>
 
@@ -81,9 +85,21 @@ TEST_CASE("§8.5.1: the MPC without tilt dynamics converges only on its own mode
   const auto c1 = run(case_8_5_1(1));
   CHECK(c1.settled);
   CHECK(c1.max_constraint_violation < 1e-9);
-  const auto c2 = run(case_8_5_1(2));  // eq 6.11's lightly damped pair, excited by bang-bang α
+  // Eq 6.11's lightly damped pair, excited by bang-bang α, swings θ1 past the bench's ±90°
+  // travel (the linear study's ±650°, "unphysical"): the run ends there, diverged.
+  const auto r2 = tb::run_experiment(case_8_5_1(2));
+  REQUIRE(r2.ok());
+  const auto& c2 = r2.value().metrics;
+  CHECK(c2.diverged);
   CHECK_FALSE(c2.settled);
-  CHECK(c2.theta1_oscillation > 10 * kDeg);
+  CHECK(c2.divergence.left_envelope);
+  CHECK(c2.divergence.state == tb::kPlantTheta1);
+  CHECK(std::abs(c2.divergence.value) > 90 * kDeg);
+  CHECK(c2.samples < c2.planned_samples);
+  double swing = 0;  // the recorded trace stays inside the travel and swings widely in it
+  for (const auto& j : r2.value().trace.joints) swing = std::max(swing, std::abs(j(tb::kTheta1)));
+  CHECK(swing <= 90 * kDeg);
+  CHECK(swing > 60 * kDeg);
   const auto c3 = run(case_8_5_1(3));  // the servos of eq 8.13: a limit cycle within the limits
   CHECK_FALSE(c3.settled);
   CHECK(c3.theta1_oscillation > 5 * kDeg);
@@ -166,4 +182,90 @@ TEST_CASE("a spec that cannot run is refused with the field named", "[bench]") {
   s = {};
   s.decoupled.Nx = 0;
   CHECK(std::string(tb::run_experiment(s).message()).find("Nx") != std::string::npos);
+}
+
+TEST_CASE("the bench's envelope: joints within ±90°, servo tilts within the mechanism's stops",
+          "[bench]") {
+  tb::BenchPlant<double> plant;
+  plant.p = tb::identified_parameters<double>();
+  plant.options.tilt = tb::TiltActuator::Servo;
+  auto e = tb::bench_envelope(plant);
+  for (const int i : {tb::kPlantTheta1, tb::kPlantTheta2, tb::kPlantTheta4}) {
+    CHECK(e.lower(i) == Approx(-M_PI / 2));
+    CHECK(e.upper(i) == Approx(M_PI / 2));
+  }
+  // alpha 0…20° inside the linkage's 0…35°: [0 − 3.5°, 35° + 3.5°].
+  CHECK(e.lower(tb::kPlantAlpha1) == Approx(-3.5 * kDeg));
+  CHECK(e.upper(tb::kPlantAlpha2) == Approx(38.5 * kDeg));
+  for (const int i : {tb::kPlantTheta1Dot, tb::kPlantF1, tb::kPlantFit0})
+    CHECK(std::isinf(e.upper(i)));
+  plant.p.alpha_min = -60 * kDeg;  // a wider declared excursion widens the box
+  e = tb::bench_envelope(plant);
+  CHECK(e.lower(tb::kPlantAlpha1) == Approx(-60 * kDeg - 9.5 * kDeg));
+  plant.options.tilt = tb::TiltActuator::Ideal;  // no servo states to bound
+  CHECK(std::isinf(tb::bench_envelope(plant).upper(tb::kPlantAlpha1)));
+  CHECK(std::string(tb::plant_state_name(tb::kPlantTheta2Dot)) == "theta2_dot");
+  CHECK(std::string(tb::plant_state_name(99)) == "?");
+}
+
+TEST_CASE("an absurd coupling diverges at once, reported with finite metrics", "[bench]") {
+  // a41 = 1e300 (θ4 → θ̈1): without the envelope the state stays finite long enough for the
+  // RMS error to overflow to inf; with it the run stops in the first samples.
+  auto s = sec_8_5_2(tb::ControllerKind::Decoupled);
+  s.duration = 2;
+  s.plant.p.a41 = 1e300;
+  const auto r = tb::run_experiment(s);
+  REQUIRE(r.ok());
+  const auto& m = r.value().metrics;
+  CHECK(m.diverged);
+  CHECK_FALSE(m.settled);
+  CHECK(m.samples < 10);
+  for (const auto& e : m.tracked) CHECK(std::isfinite(e.rms));
+  CHECK(std::isfinite(m.theta1_oscillation));
+  CHECK(m.divergence.t == Approx(m.samples * s.Ts));
+}
+
+TEST_CASE("an unstable but finite plant leaves the envelope long before it overflows", "[bench]") {
+  // Joint 4 turned into an inverted pendulum (c < 0, three times the identified stiffness):
+  // the attitude LQR designed for c > 0 cannot hold it; θ4 leaves ±90° within seconds.
+  auto s = bench_experiment(tb::ControllerKind::AttitudeLqr);
+  s.duration = 10;
+  s.plant.p.c = -3 * s.design_parameters.c;
+  s.initial_state(tb::kPlantTheta4) = 5 * kDeg;
+  const auto r = tb::run_experiment(s);
+  REQUIRE(r.ok());
+  const auto& m = r.value().metrics;
+  CHECK(m.diverged);
+  CHECK(m.divergence.left_envelope);
+  CHECK(m.divergence.state == tb::kPlantTheta4);
+  CHECK(std::abs(m.divergence.value) > 90 * kDeg);
+  CHECK(std::abs(m.divergence.value) < 180 * kDeg);  // caught on the way, not after a blow-up
+  CHECK(m.divergence.lower == Approx(-M_PI / 2));
+  CHECK(m.divergence.upper == Approx(M_PI / 2));
+  CHECK(m.samples < m.planned_samples);
+}
+
+TEST_CASE("an initial state outside the envelope runs no sample", "[bench]") {
+  auto s = sec_8_5_2(tb::ControllerKind::Decoupled);
+  s.duration = 1;
+  s.initial_state(tb::kPlantTheta1) = 120 * kDeg;
+  const auto r = tb::run_experiment(s);
+  REQUIRE(r.ok());
+  CHECK(r.value().metrics.diverged);
+  CHECK(r.value().metrics.samples == 0);
+  CHECK(r.value().metrics.divergence.state == tb::kPlantTheta1);
+  CHECK(r.value().metrics.divergence.t == 0);
+}
+
+TEST_CASE("the progress callback counts the samples up to the end", "[bench]") {
+  auto s = sec_8_5_2(tb::ControllerKind::Decoupled);
+  s.duration = 1;  // 50 samples: called at every sample (every max(1, 50 / 100)), then at 50
+  std::vector<int> seen;
+  const auto r = tb::run_experiment(s, [&](int done, int planned) {
+    CHECK(planned == 50);
+    seen.push_back(done);
+  });
+  REQUIRE(r.ok());
+  REQUIRE(seen.size() == 51);
+  for (int k = 0; k <= 50; ++k) CHECK(seen[static_cast<std::size_t>(k)] == k);
 }

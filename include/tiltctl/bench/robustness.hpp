@@ -10,6 +10,8 @@
 #include <algorithm>
 #include <atomic>
 #include <cstdio>
+#include <functional>
+#include <mutex>
 #include <string>
 #include <thread>
 #include <utility>
@@ -91,14 +93,23 @@ inline std::vector<SweepCase> robustness_cases(const ExperimentSpec& base) {
   return cases;
 }
 
+/// Told the progress of a sweep: `done` of `total` cases finished. Called from the sweep's
+/// threads, one call at a time.
+using SweepProgress = std::function<void(std::size_t done, std::size_t total)>;
+
 /// Runs every case, `threads` at a time (0: one per hardware thread). The outcomes are in the
 /// order of `cases`, whatever the threads' order; each case is deterministic (its own seed).
-inline std::vector<SweepOutcome> run_sweep(const std::vector<SweepCase>& cases, unsigned threads) {
+/// A case whose plant leaves the bench's envelope or stops being finite has status Ok and
+/// `metrics.diverged` set (run_experiment). \param progress optional, see SweepProgress
+inline std::vector<SweepOutcome> run_sweep(const std::vector<SweepCase>& cases, unsigned threads,
+                                           const SweepProgress& progress = {}) {
   std::vector<SweepOutcome> out(cases.size());
   if (threads == 0) threads = std::max(1u, std::thread::hardware_concurrency());
   threads =
       std::min<unsigned>(threads, static_cast<unsigned>(std::max<std::size_t>(1, cases.size())));
   std::atomic<std::size_t> next{0};
+  std::size_t done = 0;
+  std::mutex progress_mutex;
   auto work = [&] {
     for (std::size_t i = next++; i < cases.size(); i = next++) {
       SweepOutcome& o = out[i];
@@ -107,6 +118,10 @@ inline std::vector<SweepOutcome> run_sweep(const std::vector<SweepCase>& cases, 
       o.status = r.status();
       o.message = r.message();
       if (r.ok()) o.metrics = r.value().metrics;
+      if (progress) {
+        const std::lock_guard<std::mutex> lock(progress_mutex);
+        progress(++done, cases.size());
+      }
     }
   };
   std::vector<std::thread> pool;

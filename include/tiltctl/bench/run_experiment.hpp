@@ -7,11 +7,26 @@
 /// sample with the command held (RK4, `substeps` steps; the actuators clamp inside the plant).
 /// Returns the traces and the metrics of API.md's `tiltctl simulate`. Design-time code
 /// (allocates the traces once); the controller step inside the loop is the run-time one.
+///
+/// The run declares the bench's physical envelope to the closed loop (bench_envelope): a state
+/// the bench cannot reach ends the run as diverged, like a state that stops being finite. The
+/// bounds, in rad (plant state order of bench/plant.hpp):
+///
+/// | state | bound | why |
+/// |---|---|---|
+/// | θ1, θ2 | [−90°, 90°] | the arm's two joints let the vehicle sweep a semi-sphere (thesis §4.1) |
+/// | θ4 | [−90°, 90°] | beyond a quarter turn about the arm the rotors thrust towards the ground |
+/// | α1, α2 (servo plant) | [lo − 0.1 (hi − lo), hi + 0.1 (hi − lo)] | lo = min(alpha_min, 0°), hi = max(alpha_max, 35°): the four-bar linkage's stops (0–35°, §4.2), or the declared excursion where it is wider; the margin covers the servo's overshoot (at most 2.5 % of a step: eq 8.13, ζ ≈ 0.76) |
+///
+/// Rates, thrusts and the states of the eq 6.11 fit are not bounded: a runaway there shows in
+/// the angles within a few samples, or stops being finite.
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdint>
+#include <functional>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -23,6 +38,47 @@
 #include "tiltctl/sim/sensors.hpp"
 
 namespace tiltctl::bench {
+
+/// The bench's envelope of a plant (see the file comment): θ1, θ2, θ4 within ±90°, the servo
+/// states within the tilt mechanism's stops; every other state unbounded. Design time.
+template <class Scalar = double>
+sim::StateEnvelope<Scalar, kPlantStates> bench_envelope(const BenchPlant<Scalar>& plant) {
+  const Scalar deg = Scalar(M_PI / 180.0);
+  sim::StateEnvelope<Scalar, kPlantStates> e;
+  for (const int i : {kPlantTheta1, kPlantTheta2, kPlantTheta4}) {
+    e.lower(i) = Scalar(-90) * deg;
+    e.upper(i) = Scalar(90) * deg;
+  }
+  if (plant.options.tilt == TiltActuator::Servo) {
+    const Scalar lo = std::min(plant.p.alpha_min, Scalar(0));
+    const Scalar hi = std::max(plant.p.alpha_max, Scalar(35) * deg);
+    const Scalar margin = Scalar(0.1) * (hi - lo);
+    for (const int i : {kPlantAlpha1, kPlantAlpha2}) {
+      e.lower(i) = lo - margin;
+      e.upper(i) = hi + margin;
+    }
+  }
+  return e;
+}
+
+/// The name of plant state `i` ("theta1", "theta1_dot", "alpha1", "f1", "fit0", ...), as the
+/// tool's outputs name them; "?" outside [0, kPlantStates).
+inline const char* plant_state_name(int i) noexcept {
+  static constexpr const char* kNames[kPlantStates] = {
+      "theta1", "theta2", "theta4", "theta1_dot", "theta2_dot", "theta4_dot", "alpha1", "alpha1_dot",
+      "alpha2", "alpha2_dot", "f1",     "f2",     "fit0",       "fit1",       "fit2"};
+  return i >= 0 && i < kPlantStates ? kNames[i] : "?";
+}
+
+/// Where and how a diverged run ended.
+struct Divergence {
+  bool left_envelope = false;  ///< the state left bench_envelope (false: it stopped being finite)
+  int state = -1;              ///< the first plant state outside the envelope (−1: non-finite)
+  double value = 0;            ///< its value [rad, rad/s, N]
+  double lower = 0, upper = 0;  ///< its bounds
+  double t = 0;  ///< [s] the end of the last integrated sample (the state found outside), or
+                 ///< of the last good one (non-finite)
+};
 
 /// Tracking of one output [rad].
 struct TrackedError {
@@ -43,7 +99,8 @@ struct ExperimentMetrics {
   double max_constraint_violation = 0;  ///< of the tilt commands against the declared limits
   int qp_failures = 0;                  ///< samples on which the MPC fell back
   int invalid_measurements = 0;         ///< samples the controller reported a bad measurement
-  bool diverged = false;                ///< the plant's state stopped being finite
+  bool diverged = false;                ///< the state left the envelope or stopped being finite
+  Divergence divergence;                ///< when diverged: where and how
   double theta1_oscillation = 0;        ///< half peak-to-peak of θ1 over the last 5 s
   double step_time_median_us = 0, step_time_p99_us = 0, step_time_max_us = 0;  ///< controller
 };
@@ -184,11 +241,18 @@ inline ExperimentMetrics experiment_metrics(const ExperimentSpec& s, const Exper
 
 }  // namespace detail
 
+/// Told the progress of a run: `done` of `planned` samples (about every 1 % of them, and once at
+/// the end). Called on the running thread.
+using ExperimentProgress = std::function<void(int done, int planned)>;
+
 /// Runs the experiment. \return the traces and metrics; `InvalidArgument` naming the field for
 /// a spec that cannot run (duration or Ts not > 0, substeps < 1, ...), or the design's status
-/// when the controller cannot be designed. A run whose plant state stops being finite is not
-/// an error: it ends early with `metrics.diverged` set.
-inline Result<ExperimentResult> run_experiment(const ExperimentSpec& spec) {
+/// when the controller cannot be designed. A run whose state leaves the bench's envelope or
+/// stops being finite is not an error: it ends early with `metrics.diverged` set and
+/// `metrics.divergence` saying where (an initial state outside: no sample runs).
+/// \param progress optional, see ExperimentProgress
+inline Result<ExperimentResult> run_experiment(const ExperimentSpec& spec,
+                                               const ExperimentProgress& progress = {}) {
   using Out = Result<ExperimentResult>;
   const std::string bad = detail::check_experiment(spec);
   if (!bad.empty()) return Out::failure(Status::InvalidArgument, "experiment: " + bad);
@@ -213,8 +277,10 @@ inline Result<ExperimentResult> run_experiment(const ExperimentSpec& spec) {
   PlantVector<double> x = spec.initial_state;
   BenchCommand<double> held = hover_command(plant);  // what the ideal tilts last received
   int invalid = 0;
+  const int every = std::max(1, planned / 100);
   // One sample: sensors, the (timed) controller step, the record; the loop integrates after.
-  auto sample = [&](int, double t, const PlantVector<double>& xs, BenchCommand<double>& u) {
+  auto sample = [&](int k, double t, const PlantVector<double>& xs, BenchCommand<double>& u) {
+    if (progress && k % every == 0) progress(k, planned);
     BenchMeasurement<double> m;
     m.y = detail::read_bench_sensors(sens, xs, spec.Ts);
     if (servo) {
@@ -251,13 +317,25 @@ inline Result<ExperimentResult> run_experiment(const ExperimentSpec& spec) {
   };
   auto rhs = [&](const PlantVector<double>& xs, const BenchCommand<double>& u,
                  PlantVector<double>& ds) noexcept { plant_rhs(plant, xs, u, ds); };
-  const sim::ClosedLoopRun run =
-      sim::run_closed_loop<BenchCommand<double>>(rhs, sample, x, spec.Ts, spec.substeps, planned);
-  const bool diverged = run.diverged;
+  const auto envelope = bench_envelope(plant);
+  const sim::ClosedLoopRun run = sim::run_closed_loop<BenchCommand<double>>(
+      rhs, sample, x, spec.Ts, spec.substeps, planned, envelope);
+  if (progress) progress(run.samples, planned);
   res.metrics = detail::experiment_metrics(spec, tr, planned, ctrl.tilt_min, ctrl.tilt_max);
   res.metrics.invalid_measurements = invalid;
-  res.metrics.diverged = diverged;
-  if (diverged) res.metrics.settled = false;
+  res.metrics.diverged = run.diverged;
+  if (run.diverged) {
+    res.metrics.settled = false;
+    Divergence& d = res.metrics.divergence;
+    d.left_envelope = run.left_envelope;
+    d.t = static_cast<double>(run.samples) * spec.Ts;
+    if (run.left_envelope) {
+      d.state = run.envelope_state;
+      d.value = x(d.state);
+      d.lower = envelope.lower(d.state);
+      d.upper = envelope.upper(d.state);
+    }
+  }
   return Out(std::move(res));
 }
 
