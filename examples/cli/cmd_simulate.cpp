@@ -9,9 +9,11 @@
 // `tiltctl sweep FILE.toml [--json] [--out DIR] [--threads N]`: reruns the experiment on the
 // plant variants of bench::robustness_cases (in parallel), prints one row per case and writes
 // DIR/<name>_sweep.csv and DIR/<name>_sweep.md.
-// Exit 0 on success, 1 when the controller cannot be designed, the loop diverged, an output
-// cannot be written or gnuplot is missing (after writing the CSV), 2 on bad input (one line
-// naming the file, line and key).
+// Exit 0 on success, 1 when the controller cannot be designed, the loop diverged (the state
+// left the bench's envelope, bench/run_experiment.hpp, or stopped being finite; for sweep: any
+// case), a case could not run, an output cannot be written or gnuplot is missing (after
+// writing the CSV), 2 on bad input (one line naming the file, line and key). On a terminal,
+// both print their progress on stderr (nothing when stderr is not a terminal).
 
 #include <algorithm>
 #include <cmath>
@@ -23,6 +25,8 @@
 #include <system_error>
 #include <thread>
 #include <vector>
+
+#include <unistd.h>
 
 #include <tiltctl/bench/robustness.hpp>
 #include <tiltctl/bench/run_experiment.hpp>
@@ -65,6 +69,80 @@ std::string sim_text_number(double v, const char* fmt = "%.4g") {
   std::snprintf(buf, sizeof buf, fmt, v);
   return buf;
 }
+
+/// A plant state's value in the tool's units (deg, deg/s, N) and the unit's name.
+double plant_state_display(int state, double v, const char*& unit) {
+  using namespace tiltctl::bench;
+  switch (state) {
+    case kPlantTheta1: case kPlantTheta2: case kPlantTheta4: case kPlantAlpha1: case kPlantAlpha2:
+      unit = "deg";
+      return v * kDegPerRad;
+    case kPlantTheta1Dot: case kPlantTheta2Dot: case kPlantTheta4Dot: case kPlantAlpha1Dot:
+    case kPlantAlpha2Dot:
+      unit = "deg/s";
+      return v * kDegPerRad;
+    case kPlantF1: case kPlantF2:
+      unit = "N";
+      return v;
+    default:
+      unit = "";
+      return v;
+  }
+}
+
+/// Why and when a diverged run ended, one clause: "theta1 = 97.3 deg left the bench's envelope
+/// [-90, 90] deg at t = 3.2 s" or "the plant state stopped being finite after t = 0.04 s".
+std::string divergence_text(const ExperimentMetrics& m) {
+  const tiltctl::bench::Divergence& d = m.divergence;
+  char buf[256];
+  if (!d.left_envelope) {
+    std::snprintf(buf, sizeof buf, "the plant state stopped being finite after t = %g s", d.t);
+    return buf;
+  }
+  const char* unit = "";
+  const double v = plant_state_display(d.state, d.value, unit);
+  const double lo = plant_state_display(d.state, d.lower, unit);
+  const double hi = plant_state_display(d.state, d.upper, unit);
+  std::snprintf(buf, sizeof buf, "%s = %.4g %s left the bench's envelope [%.4g, %.4g] %s at t = %g s",
+                tiltctl::bench::plant_state_name(d.state), v, unit, lo, hi, unit, d.t);
+  return buf;
+}
+
+/// Progress of a long run on stderr, one line rewritten in place, only when stderr is a
+/// terminal (so that redirected and CI output stay unchanged). Cleared by finish().
+class TerminalProgress {
+ public:
+  explicit TerminalProgress(std::string label) : label_(std::move(label)), on_(::isatty(2) == 1) {}
+  TerminalProgress(const TerminalProgress&) = delete;
+  TerminalProgress& operator=(const TerminalProgress&) = delete;
+  ~TerminalProgress() { finish(); }
+
+  /// `done` of `total` (samples or cases); redraws when the percentage changes.
+  void update(long long done, long long total, const char* what) {
+    if (!on_ || total <= 0) return;
+    const int pct = static_cast<int>(100 * done / total);
+    if (pct == last_) return;
+    last_ = pct;
+    const int n = std::fprintf(stderr, "\r%s: %3d %% (%lld of %lld %s)", label_.c_str(), pct, done,
+                               total, what);
+    width_ = std::max(width_, n);
+    std::fflush(stderr);
+  }
+  /// Blanks the progress line (before the results and messages are printed).
+  void finish() {
+    if (!on_ || width_ == 0) return;
+    std::fprintf(stderr, "\r%*s\r", width_, "");
+    std::fflush(stderr);
+    width_ = 0;
+    last_ = -1;
+  }
+
+ private:
+  std::string label_;
+  bool on_ = false;
+  int last_ = -1;
+  int width_ = 0;
+};
 
 // ---- output files ----------------------------------------------------------------------------
 
@@ -294,6 +372,21 @@ std::string metrics_json_members(const ExperimentMetrics& m) {
   }
   out += "}, \"diverged\": ";
   out += m.diverged ? "true" : "false";
+  out += ", \"divergence\": ";
+  if (!m.diverged) {
+    out += "null";
+  } else {
+    const tiltctl::bench::Divergence& d = m.divergence;
+    out += "{\"reason\": ";
+    out += d.left_envelope ? "\"envelope\"" : "\"non-finite\"";
+    out += ", \"t\": " + json_number(d.t);
+    if (d.left_envelope) {
+      out += ", \"state\": " + json_string(tiltctl::bench::plant_state_name(d.state)) +
+             ", \"value\": " + json_number(d.value) + ", \"bounds\": [" + json_number(d.lower) +
+             ", " + json_number(d.upper) + "]";
+    }
+    out += "}";
+  }
   out += ", \"theta1_oscillation\": " + json_number(m.theta1_oscillation);
   out += ", \"invalid_measurements\": " + std::to_string(m.invalid_measurements);
   return out;
@@ -306,8 +399,8 @@ void print_metrics_text(const ExperimentResult& r, const std::string& file,
   std::printf("experiment:  %s (%s)\n", s.name.c_str(), file.c_str());
   if (!s.description.empty()) std::printf("             %s\n", s.description.c_str());
   std::printf("controller:  %s\n", tiltctl::io::controller_type_name(s.controller));
-  std::printf("samples:     %d of %d (Ts %g s)%s\n", m.samples, m.planned_samples, s.Ts,
-              m.diverged ? "  DIVERGED: the plant state stopped being finite" : "");
+  std::printf("samples:     %d of %d (Ts %g s)%s%s\n", m.samples, m.planned_samples, s.Ts,
+              m.diverged ? "  DIVERGED: " : "", m.diverged ? divergence_text(m).c_str() : "");
   std::printf("tracking:    %-8s %12s %18s  %s\n", "output", "rms [deg]", "final error [deg]",
               "settled (0.5 deg, last 2 s)");
   for (const auto& e : m.tracked) {
@@ -349,7 +442,10 @@ int run_simulate(const SimulateOptions& opt) {
     std::fprintf(stderr, "tiltctl simulate: %s\n", spec.message());
     return kExitBadInput;
   }
-  const auto run = tiltctl::bench::run_experiment(spec.value());
+  TerminalProgress progress("tiltctl simulate: " + spec.value().name);
+  const auto run = tiltctl::bench::run_experiment(
+      spec.value(), [&](int done, int planned) { progress.update(done, planned, "samples"); });
+  progress.finish();
   if (!run.ok()) {
     std::fprintf(stderr, "tiltctl simulate: %s: %s\n", opt.file.c_str(), run.message());
     return kExitFailure;
@@ -405,17 +501,16 @@ int run_simulate(const SimulateOptions& opt) {
     rc = kExitFailure;
   }
   if (r.metrics.diverged) {
-    const double t_end = r.trace.t.empty() ? 0.0 : r.trace.t.back() + r.spec.Ts;
-    std::fprintf(stderr,
-                 "tiltctl simulate: %s: the closed loop diverged at t = %g s (the plant state "
-                 "stopped being finite); the outputs end there\n",
-                 opt.file.c_str(), t_end);
+    std::fprintf(stderr, "tiltctl simulate: %s: the closed loop diverged: %s; the outputs end there\n",
+                 opt.file.c_str(), divergence_text(r.metrics).c_str());
     rc = kExitFailure;
   }
   return rc;
 }
 
 // ---- sweep -----------------------------------------------------------------------------------
+
+bool ran_ok(const tiltctl::bench::SweepOutcome& o) { return o.status == tiltctl::Status::Ok; }
 
 /// The sweep's rows as CSV (angles in deg; empty cells for a case that could not run).
 std::string sweep_csv(const std::vector<tiltctl::bench::SweepOutcome>& outcomes,
@@ -424,7 +519,7 @@ std::string sweep_csv(const std::vector<tiltctl::bench::SweepOutcome>& outcomes,
   for (const auto& o : outputs) s += ",rms_" + o + "_deg,final_error_" + o + "_deg";
   s += ",theta1_oscillation_deg,tilt_command_min_deg,tilt_command_max_deg,"
        "max_constraint_violation_deg,qp_failures,invalid_measurements,samples,planned_samples,"
-       "step_time_median_us,step_time_p99_us,step_time_max_us\n";
+       "step_time_median_us,step_time_p99_us,step_time_max_us,divergence\n";
   auto num = [](double v) {
     char buf[32];
     std::snprintf(buf, sizeof buf, "%.9g", v);
@@ -451,8 +546,9 @@ std::string sweep_csv(const std::vector<tiltctl::bench::SweepOutcome>& outcomes,
            ',' + std::to_string(m.samples) + ',' + std::to_string(m.planned_samples);
       s += ',' + num(m.step_time_median_us) + ',' + num(m.step_time_p99_us) + ',' +
            num(m.step_time_max_us);
+      s += ',' + (m.diverged ? csv_field(divergence_text(m)) : std::string());
     } else {
-      s += ",,,,,,,,,,,";
+      s += ",,,,,,,,,,,,";
     }
     s += '\n';
   }
@@ -526,6 +622,15 @@ std::string sweep_markdown(const ExperimentSpec& spec, const std::string& file,
         s += "- " + cell(o.label) + ": " + cell(o.message) + "\n";
     }
   }
+  bool diverged = false;
+  for (const auto& o : outcomes) diverged = diverged || (ran_ok(o) && o.metrics.diverged);
+  if (diverged) {
+    s += "\nCases that diverged (the run ends there):\n\n";
+    for (const auto& o : outcomes) {
+      if (ran_ok(o) && o.metrics.diverged)
+        s += "- " + cell(o.label) + ": " + cell(divergence_text(o.metrics)) + "\n";
+    }
+  }
   return s;
 }
 
@@ -560,7 +665,12 @@ int run_sweep_command(const SweepOptions& opt) {
     return kExitFailure;
   }
   const auto cases = tiltctl::bench::robustness_cases(spec.value());
-  const auto outcomes = tiltctl::bench::run_sweep(cases, opt.threads);
+  TerminalProgress progress("tiltctl sweep: " + spec.value().name);
+  const auto outcomes = tiltctl::bench::run_sweep(
+      cases, opt.threads, [&](std::size_t done, std::size_t total) {
+        progress.update(static_cast<long long>(done), static_cast<long long>(total), "cases");
+      });
+  progress.finish();
   const std::vector<std::string> outputs = tiltctl::bench::tracked_outputs(spec.value().controller);
   const std::string base =
       (std::filesystem::path(opt.out) / (spec.value().name + "_sweep")).string();
@@ -599,6 +709,10 @@ int run_sweep_command(const SweepOptions& opt) {
     if (o.status != tiltctl::Status::Ok) {
       std::fprintf(stderr, "tiltctl sweep: %s: case \"%s\" could not run: %s\n", opt.file.c_str(),
                    o.label.c_str(), o.message.c_str());
+      rc = kExitFailure;
+    } else if (o.metrics.diverged) {
+      std::fprintf(stderr, "tiltctl sweep: %s: case \"%s\" diverged: %s\n", opt.file.c_str(),
+                   o.label.c_str(), divergence_text(o.metrics).c_str());
       rc = kExitFailure;
     }
   }

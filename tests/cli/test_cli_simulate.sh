@@ -109,4 +109,59 @@ check "sweep text exits 0" $([ $rc -eq 0 ] && grep -q '^nominal ' "$tmp.out" && 
 check "sweep bad file exits 2" $([ $rc -eq 2 ] && grep -q 'tiltctl sweep: .*sim_bad_ts.toml:4:6: key "experiment.Ts"' "$tmp.err"; echo $?)
 "$exe" sweep "$data/sweep_short.toml" --threads 0 >"$tmp.out" 2>"$tmp.err"; rc=$?
 check "sweep --threads 0 exits 2" $([ $rc -eq 2 ]; echo $?)
+
+# 1: a loop that leaves the bench's envelope (an inverted pendulum the attitude LQR cannot hold):
+# exit 1, "diverged": true, "settled": false, where and when; strict JSON (no NaN/Infinity).
+csv_file=$out/sim_diverge.csv
+"$exe" simulate "$data/sim_diverge.toml" --json --out "$out" >"$tmp.out" 2>"$tmp.err"; rc=$?
+check "divergent loop exits 1" $([ $rc -eq 1 ]; echo $?)
+check "divergent loop: one line on stderr naming file, state and envelope" $([ "$(wc -l <"$tmp.err")" -eq 1 ] && grep -q "^tiltctl simulate: $data/sim_diverge.toml: the closed loop diverged: theta4 = .* deg left the bench's envelope \[-90, 90\] deg at t = " "$tmp.err"; echo $?)
+[ $have_py -eq 1 ] && check "divergent loop: strict JSON (no NaN or Infinity)" $(python3 -c '
+import json, sys
+def no(c): raise ValueError(c)
+json.load(open(sys.argv[1]), parse_constant=no)' "$tmp.out" 2>/dev/null; echo $?)
+pycheck "divergent loop: diverged, not settled, the API.md keys kept" 'd["diverged"] is True and d["settled"] is False and list(d)[:8]==["experiment","samples","rms_error","settled","max_constraint_violation","qp_failures","step_time_us","planned_samples"]'
+pycheck "divergent loop: theta4 outside +-90 deg, early, before any overflow" 'd["divergence"]["reason"]=="envelope" and d["divergence"]["state"]=="theta4" and math.pi/2<abs(d["divergence"]["value"])<math.pi and d["divergence"]["bounds"]==[-math.pi/2,math.pi/2] and 0<d["samples"]<d["planned_samples"]==100'
+pycheck "divergent loop: t is the end of the last sample run" 'abs(d["divergence"]["t"]-0.02*d["samples"])<1e-12'
+pycheck "divergent loop: the CSV holds the samples run, all inside the envelope" 'len(rows)==d["samples"] and all(abs(float(r["theta4_deg"]))<=90 for r in rows) and max(abs(float(r["theta4_deg"])) for r in rows)>30'
+pycheck "divergent loop: every number finite" 'all(math.isfinite(v) for v in d["rms_error"].values()) and math.isfinite(d["theta1_oscillation"])'
+"$exe" simulate "$data/sim_short.toml" --json --out "$out" >"$tmp.out" 2>"$tmp.err"
+pycheck "sim_short: divergence null" 'd["divergence"] is None and d["diverged"] is False'
+"$exe" simulate "$data/sim_diverge.toml" --out "$out" >"$tmp.out" 2>"$tmp.err"; rc=$?
+check "divergent loop, text: exit 1, DIVERGED on the samples line" $([ $rc -eq 1 ] && grep -q "^samples: .* of 100 .*DIVERGED: theta4 = " "$tmp.out"; echo $?)
+
+# The sweep reports its divergent cases one by one (JSON, CSV, Markdown, one stderr line each)
+# and exits 1; the parameter-set cases (c > 0 again) stay in the envelope.
+csv_file=$out/sim_diverge_sweep.csv
+"$exe" sweep "$data/sim_diverge.toml" --json --threads 2 --out "$out" >"$tmp.out" 2>"$tmp.err"; rc=$?
+check "sweep with divergent cases exits 1" $([ $rc -eq 1 ]; echo $?)
+pycheck "sweep: some cases diverge, some do not; divergence set exactly on those" 'any(c["diverged"] for c in d) and not all(c["diverged"] for c in d) and all((c["divergence"] is not None)==c["diverged"] for c in d) and d[0]["diverged"]'
+pycheck "sweep: the parameter-set cases stay in" 'all(not c["diverged"] for c in d if c["label"].startswith("plant: calculated set"))'
+pycheck "sweep: CSV divergence column filled exactly for the divergent cases" '[bool(r["divergence"]) for r in rows]==[c["diverged"] for c in d] and all((r["diverged"]=="true")==c["diverged"] for r,c in zip(rows,d))'
+[ $have_py -eq 1 ] && check "sweep: one stderr line per divergent case, naming it" $(python3 -c '
+import json, sys
+d = json.load(open(sys.argv[1]))
+err = open(sys.argv[2]).read().splitlines()
+div = [c["label"] for c in d if c["diverged"]]
+assert len(err) == len(div), (len(err), len(div))
+for label, line in zip(div, err):
+    assert line.startswith("tiltctl sweep: ") and ("case \"%s\" diverged: " % label) in line, line
+' "$tmp.out" "$tmp.err" 2>/dev/null; echo $?)
+check "sweep: Markdown lists the divergent cases" $(grep -q '^Cases that diverged' "$out/sim_diverge_sweep.md" && grep -q '^- nominal: theta4 = ' "$out/sim_diverge_sweep.md"; echo $?)
+
+# 8: progress on stderr only when it is a terminal (above, redirected: stderr stays empty).
+if command -v script >/dev/null 2>&1; then
+  script -qec "$exe simulate $data/sim_short.toml --json --out $out" /dev/null >"$tmp.out" 2>&1; rc=$?
+  check "on a terminal: progress shown, then the JSON" $([ $rc -eq 0 ] && grep -q 'tiltctl simulate: sim_short: .* % (.* of 100 samples)' "$tmp.out" && grep -q '"experiment": "sim_short"' "$tmp.out"; echo $?)
+  script -qec "$exe sweep $data/sweep_short.toml --threads 2 --out $out" /dev/null >"$tmp.out" 2>&1; rc=$?
+  check "sweep on a terminal: progress in cases" $([ $rc -eq 0 ] && grep -q 'tiltctl sweep: sweep_short: .* % (.* of .* cases)' "$tmp.out"; echo $?)
+else
+  echo "skip: progress on a terminal (script not installed)"
+fi
+"$exe" sweep "$data/sweep_short.toml" --json --threads 2 --out "$out" >"$tmp.out" 2>"$tmp.err"; rc=$?
+check "sweep redirected: no progress on stderr" $([ $rc -eq 0 ] && [ ! -s "$tmp.err" ]; echo $?)
+
+# 8: an unknown subcommand is named back, one line, exit 2.
+"$exe" frobnicate --json >"$tmp.out" 2>"$tmp.err"; rc=$?
+check "unknown subcommand: exit 2, named, one line" $([ $rc -eq 2 ] && [ "$(wc -l <"$tmp.err")" -eq 1 ] && grep -q '^tiltctl: unknown subcommand "frobnicate"; give qp, vehicle, simulate or sweep (see --help)$' "$tmp.err" && [ ! -s "$tmp.out" ]; echo $?)
 exit $fail
