@@ -2,18 +2,23 @@
 // against the simulated bench. docs/firmware.md is the manual.
 //
 //   trbc-bench --config FILE [--backend linux|fake:DIR|sim] [--dry-run] [--self-test]
-//              [--log FILE] [--lock FILE] [--duration S] [--realtime] [--json]
+//              [--log FILE] [--lock FILE] [--duration S] [--realtime] [--json] [--force]
 //
 // Exit codes: 0 the run completed (or the self-test / dry run passed); 1 the run did not
 // complete (fault stop, stop request, self-test failure, a device that cannot be opened, the
 // lock held by another instance; the log is still written when the run had started);
-// 2 bad configuration or command line (one line `file:line:col: key "...": ...`).
+// 2 bad configuration or command line (one line `file:line:col: key "...": ...`), a log file
+// that cannot be opened for writing (found at start-up, before any device is touched; also
+// with --dry-run), or gain files whose loop on the design model has spectral radius >= 1
+// (trbc/app/gain_check.hpp; --force runs them with a warning).
 
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <CLI/CLI.hpp>
@@ -25,6 +30,7 @@
 #include "trbc/app/bench_app.hpp"
 #include "trbc/app/bench_drivers.hpp"
 #include "trbc/app/config.hpp"
+#include "trbc/app/gain_check.hpp"
 #include "trbc/app/pid_lock.hpp"
 #include "trbc/app/realtime.hpp"
 #include "trbc/app/signals.hpp"
@@ -48,6 +54,7 @@ struct Options {
   double duration = 0;
   bool realtime = false;
   bool json = false;
+  bool force = false;
 };
 
 std::string json_number(double v) {
@@ -121,7 +128,8 @@ std::string open_backend(const Options& o, const trbc::app::FirmwareConfig& cfg,
   return {};
 }
 
-void print_plan(const trbc::app::FirmwareConfig& cfg, const tiltctl::bench::BenchController& c) {
+void print_plan(const trbc::app::FirmwareConfig& cfg, const tiltctl::bench::BenchController& c,
+                const std::vector<trbc::app::GainLoopCheck>& gain_loops) {
   const auto& p = cfg.pins;
   std::printf("config %s: %s, Ts %.4g s, N %d samples (%.4g s)\n", cfg.source.c_str(),
               tiltctl::io::controller_type_name(c.kind), cfg.experiment.Ts, cfg.samples(),
@@ -142,6 +150,9 @@ void print_plan(const trbc::app::FirmwareConfig& cfg, const tiltctl::bench::Benc
               cfg.run.trim_thrust, cfg.run.arm_time, cfg.run.trim_time, cfg.run.warmup_samples,
               cfg.run.fault_limit, cfg.run.log_file.c_str(), cfg.run.lock_file.c_str());
   for (const auto& f : cfg.gains.files) std::printf("gains %s\n", f.c_str());
+  for (const auto& l : gain_loops)
+    std::printf("gains %s loop: spectral radius %.6g on the design model (%s)\n", l.loop.c_str(),
+                l.spectral_radius, l.stable() ? "stable" : "NOT STABLE");
 }
 
 /// RMS of the logged (encoder) θ − reference [rad]; index 0: θ1, 1: θ2.
@@ -181,6 +192,9 @@ int main(int argc, char** argv) {
   app.add_flag("--realtime", o.realtime,
                "sim: pace the simulated bench on the wall clock (so signals can stop it)");
   app.add_flag("--json", o.json, "print the report as one JSON object on stdout");
+  app.add_flag("--force", o.force,
+               "run gain files even when their loop on the design model is not stable "
+               "(spectral radius >= 1; a warning instead of exit 2)");
   if (const auto exit_code = tiltctl_examples::parse_command_line(app, argc, argv, "trbc-bench",
                                                                     kExitBadInput))
     return *exit_code;
@@ -211,14 +225,30 @@ int main(int argc, char** argv) {
     cfg.experiment.duration = o.duration;
   }
 
-  if (o.dry_run) {
-    auto c = tiltctl::bench::make_bench_controller(cfg.experiment);
-    if (!c.ok()) {
-      error(o.config + ": " + c.message());
-      return kExitFailure;
+  // Start-up checks, before any device is touched. The controller as it will run: designed,
+  // then the gain files applied; loaded gains must stabilise their design model.
+  auto designed = tiltctl::bench::make_bench_controller(cfg.experiment);
+  if (!designed.ok()) {
+    error(o.config + ": " + designed.message());
+    return kExitFailure;
+  }
+  trbc::app::detail::apply_gain_overrides(cfg.gains, designed.value());
+  const auto gain_loops = trbc::app::check_loaded_gains(cfg, designed.value());
+  if (const trbc::app::GainLoopCheck* bad_gain = trbc::app::first_unstable(gain_loops)) {
+    if (!o.force) {
+      error(trbc::app::unstable_gain_message(*bad_gain) + "; refused (--force runs them anyway)");
+      return kExitBadInput;
     }
-    trbc::app::detail::apply_gain_overrides(cfg.gains, c.value());
-    print_plan(cfg, c.value());
+    warning(trbc::app::unstable_gain_message(*bad_gain) + "; running them (--force)");
+  }
+
+  if (o.dry_run) {
+    const std::string log_error = trbc::app::LogFile::probe(cfg.run.log_file);
+    if (!log_error.empty()) {
+      error(log_error + "; give a writable --log or run.log_file");
+      return kExitBadInput;
+    }
+    print_plan(cfg, designed.value(), gain_loops);
     std::printf("dry run: configuration and controller OK; no device touched\n");
     return kExitOk;
   }
@@ -231,6 +261,20 @@ int main(int argc, char** argv) {
   if (!lock.ok()) {
     error(lock.message());
     return kExitFailure;
+  }
+
+  // The log, opened (and its disk space reserved) before any device: a log that cannot be
+  // written is found now, not after the run. The self-test writes none.
+  trbc::app::LogFile log_file;
+  if (!o.self_test) {
+    const auto rows = static_cast<std::uint64_t>(cfg.samples());
+    auto opened = trbc::app::LogFile::open(
+        cfg.run.log_file, (rows + 1) * trbc::app::LogFile::kReserveBytesPerRow);
+    if (!opened.ok()) {
+      error(std::string(opened.message()) + "; give a writable --log or run.log_file");
+      return kExitBadInput;
+    }
+    log_file = std::move(opened.value());
   }
 
   Backend backend;
@@ -278,7 +322,7 @@ int main(int argc, char** argv) {
   for (const auto& w : rt.warnings) warning(w);
 
   const auto wall0 = std::chrono::steady_clock::now();
-  const trbc::app::BenchReport r = bench.run();
+  const trbc::app::BenchReport r = bench.run(&log_file);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   if (!r.log_written) error(r.log_error);
 

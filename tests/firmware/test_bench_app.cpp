@@ -265,6 +265,38 @@ TEST_CASE("bench app: the self-test passes on the simulated bench, fails on a de
   rig.require_safe_outputs(cfg);  // the self-test leaves the outputs off
 }
 
+TEST_CASE("bench app: the log opened at start-up receives the run; a failed self-test leaves none",
+          "[firmware][bench_app]") {
+  const std::string log = "/tmp/trbc_test_bench_app_g.csv";
+  std::remove(log.c_str());
+  auto cfg = app_config("sim_attitude_lqr.toml", "/tmp/trbc_test_bench_app_g_unused.csv");
+  cfg.experiment.duration = 0.5;
+  {
+    AppRig rig(cfg);
+    auto file = trbc::app::LogFile::open(log, 100 * trbc::app::LogFile::kReserveBytesPerRow);
+    REQUIRE(file.ok());
+    const auto r = rig.app.run(&file.value());
+    REQUIRE(r.reason == trbc::app::StopReason::Completed);
+    CHECK(r.log_written);
+    CHECK(r.log_file == log);
+    CHECK(app_file_lines(log) == static_cast<std::size_t>(r.samples) + 1);
+    CHECK_FALSE(std::ifstream(cfg.run.log_file).good());  // the configured path is not used
+  }
+  CHECK(app_file_lines(log) == 26);  // kept: header + 25 rows
+  std::remove(log.c_str());
+  {  // Nothing armed, nothing run: the file opened for the log goes again.
+    AppRig rig(cfg);
+    rig.bench->imu().inject(ENXIO, 1000);
+    auto file = trbc::app::LogFile::open(log, 0);
+    REQUIRE(file.ok());
+    const auto r = rig.app.run(&file.value());
+    CHECK(r.reason == trbc::app::StopReason::SelfTestFailed);
+    CHECK_FALSE(r.log_written);
+    rig.require_safe_outputs(cfg);
+  }
+  CHECK_FALSE(std::ifstream(log).good());
+}
+
 TEST_CASE("bench app: one RUN iteration allocates nothing", "[firmware][bench_app][runtime]") {
   const std::string log = "/tmp/trbc_test_bench_app_f.csv";
   auto cfg = app_config("sim_sec8_5_2.toml", log);

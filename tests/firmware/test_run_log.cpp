@@ -70,3 +70,66 @@ TEST_CASE("run log: written to a file, errors name the file", "[firmware][run_lo
   REQUIRE_FALSE(bad.ok());
   CHECK(std::string(bad.message()).rfind("log /nonexistent-dir/x.csv: cannot open", 0) == 0);
 }
+
+namespace {
+std::string slurp(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  std::ostringstream s;
+  s << f.rdbuf();
+  return s.str();
+}
+bool exists(const std::string& path) { return std::ifstream(path).good(); }
+}  // namespace
+
+TEST_CASE("log file: a path that cannot be written fails at open, naming it", "[firmware][run_log]") {
+  // Under a regular file: ENOTDIR even for root (CI runs as root, so no permission test).
+  for (const std::string bad : {"/dev/null/x.csv", "/nonexistent-dir/x.csv"}) {
+    const auto f = trbc::app::LogFile::open(bad, 1000);
+    REQUIRE_FALSE(f.ok());
+    CHECK(std::string(f.message()).rfind("log " + bad + ": cannot open for writing (", 0) == 0);
+    CHECK(trbc::app::LogFile::probe(bad).rfind("log " + bad + ": cannot open for writing (", 0) ==
+          0);
+  }
+  // A directory is not a log file either.
+  CHECK_FALSE(trbc::app::LogFile::open("/tmp", 0).ok());
+}
+
+TEST_CASE("log file: opened at start-up, replaced at the end, removed when never written",
+          "[firmware][run_log]") {
+  const std::string path = "/tmp/trbc_test_log_file.csv";
+  std::remove(path.c_str());
+  {  // A run that never started leaves no file.
+    auto f = trbc::app::LogFile::open(path, 256 * 1000);
+    REQUIRE(f.ok());
+    CHECK(exists(path));
+    CHECK(slurp(path).empty());  // space reserved, size unchanged (FALLOC_FL_KEEP_SIZE)
+  }
+  CHECK_FALSE(exists(path));
+  {  // An existing log stays as it was until the run's log replaces it, whatever its length.
+    std::ofstream(path) << std::string(5000, 'x');
+    auto f = trbc::app::LogFile::open(path, 100);
+    REQUIRE(f.ok());
+    CHECK(slurp(path) == std::string(5000, 'x'));
+    REQUIRE(f.value().replace("k,t_s\n0,0.000000\n").ok());
+    CHECK(slurp(path) == "k,t_s\n0,0.000000\n");
+  }
+  CHECK(slurp(path) == "k,t_s\n0,0.000000\n");  // written: kept after the LogFile goes
+  // The dry run's probe modifies nothing and leaves no new file.
+  CHECK(trbc::app::LogFile::probe(path).empty());
+  CHECK(slurp(path) == "k,t_s\n0,0.000000\n");
+  std::remove(path.c_str());
+  CHECK(trbc::app::LogFile::probe(path).empty());
+  CHECK_FALSE(exists(path));
+}
+
+TEST_CASE("log file: the run log's CSV through an opened file", "[firmware][run_log]") {
+  const std::string path = "/tmp/trbc_test_log_file_b.csv";
+  auto log = trbc::app::RunLog::make(4).value();
+  trbc::app::RunLogRow row;
+  log.push(row);
+  auto f = trbc::app::LogFile::open(path, (log.capacity() + 1) * 256);
+  REQUIRE(f.ok());
+  REQUIRE(f.value().replace(log.csv()).ok());
+  CHECK(slurp(path) == log.csv());
+  std::remove(path.c_str());
+}

@@ -18,7 +18,8 @@
 ///   RUN       N samples: read encoders and IMU, Kalman θ4, controller step, write the
 ///             actuators, log the row; after the last sample its command is held one period
 ///   SAFE      ESCs at the idle pulse, servos at the neutral pulse, then every output disabled
-///   LOG       the rows written as CSV (also after a stop: the rows up to it)
+///   LOG       the rows written as CSV (also after a stop: the rows up to it), to the file
+///             opened before INIT (LogFile: a log that cannot be written is found at start-up)
 ///
 /// Every phase is paced by the absolute-deadline loop (app/rt_loop.hpp). A safe stop happens
 /// on the stop flag (SIGINT/SIGTERM; within the period it arrives in), on `fault_limit`
@@ -167,9 +168,10 @@ class BenchApp {
   /// outputs. Design time.
   SelfTestReport self_test();
 
-  /// The whole sequence SELFTEST → ARM → TRIM → WARMUP → RUN → SAFE → LOG (the log to
-  /// config().run.log_file). Design time around a run-time loop.
-  BenchReport run();
+  /// The whole sequence SELFTEST → ARM → TRIM → WARMUP → RUN → SAFE → LOG. The log goes to
+  /// `log_file`, opened at start-up before anything is armed (trbc-bench does so); without
+  /// one, to config().run.log_file, opened only at LOG. Design time around a run-time loop.
+  BenchReport run(LogFile* log_file = nullptr);
 
   // --- The phases, for tests. -------------------------------------------------------------
   /// ARM, TRIM and WARMUP, paced from a fresh schedule; false when a stop (flag or faults)
@@ -676,10 +678,10 @@ inline bool BenchApp::safe() noexcept {
   return ok;
 }
 
-inline BenchReport BenchApp::run() {
+inline BenchReport BenchApp::run(LogFile* log_file) {
   BenchReport report;
   report.planned = cfg_.samples();
-  report.log_file = cfg_.run.log_file;
+  report.log_file = log_file != nullptr ? log_file->path() : cfg_.run.log_file;
   report.self_test = self_test();
   if (!report.self_test.ok()) {
     std::string failed;
@@ -748,7 +750,7 @@ inline BenchReport BenchApp::run() {
     report.tilt_command_max = run_stats_.tilt_command_max;
   }
   // LOG: after the run, also after a stop (the rows up to it).
-  const auto w = log_.write_csv(cfg_.run.log_file);
+  const auto w = log_file != nullptr ? log_file->replace(log_.csv()) : log_.write_csv(report.log_file);
   report.log_written = w.ok();
   if (!w.ok()) report.log_error = w.message();
   phase_ = Phase::Done;

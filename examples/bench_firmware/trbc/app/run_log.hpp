@@ -4,12 +4,20 @@
 /// filled by the loop without I/O or allocation, written as CSV after the run — also after a
 /// fault stop or a stop request, then holding the rows up to the stop. The header names every
 /// column with its unit (angles in degrees, as in the tool's CSVs; times in µs or s).
+///
+/// The file itself is opened at start-up, before any output is armed (LogFile): a log that
+/// cannot be written stops the firmware before it moves anything, instead of after the run.
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <cerrno>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <tiltctl/core/result.hpp>
@@ -47,6 +55,129 @@ inline constexpr const char* kRunLogColumns[] = {
     "alpha2_cmd_deg", "esc1_us",   "esc2_us",          "servo1_us",      "servo2_us",
     "clamped",    "qp_iterations", "fallback",        "sensor_faults",  "compute_us",
     "latency_us"};
+
+/// The log's file, opened at start-up and written once after the run. Opening creates it when
+/// missing but does not truncate it (an earlier log stays until this run's replaces it) and
+/// reserves about the run's size on the disk (Linux fallocate, the size unchanged; skipped
+/// where the file system cannot), so that a full disk is found before ARM. A file that this
+/// process created and never wrote is removed when the LogFile goes (a run that never
+/// started leaves no empty log). Move-only. Design time.
+class LogFile {
+ public:
+  /// Bytes reserved per log row: a row of RunLog::csv() is about 200 characters.
+  static constexpr std::uint64_t kReserveBytesPerRow = 256;
+
+  LogFile() = default;
+  LogFile(const LogFile&) = delete;
+  LogFile& operator=(const LogFile&) = delete;
+  LogFile(LogFile&& o) noexcept { *this = std::move(o); }
+  LogFile& operator=(LogFile&& o) noexcept {
+    if (this != &o) {
+      close();
+      fd_ = o.fd_;
+      path_ = std::move(o.path_);
+      created_ = o.created_;
+      written_ = o.written_;
+      o.fd_ = -1;
+    }
+    return *this;
+  }
+  ~LogFile() { close(); }
+
+  /// Opens `path` for writing (see the class comment) and reserves `reserve_bytes`.
+  /// \return the file, or a failure "log PATH: cannot open for writing (reason)" /
+  ///         "log PATH: cannot reserve N bytes (reason)".
+  static tiltctl::Result<LogFile> open(const std::string& path, std::uint64_t reserve_bytes) {
+    using Out = tiltctl::Result<LogFile>;
+    LogFile f;
+    f.path_ = path;
+    f.fd_ = ::open(path.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
+    f.created_ = f.fd_ >= 0;
+    if (f.fd_ < 0 && errno == EEXIST) f.fd_ = ::open(path.c_str(), O_WRONLY | O_CLOEXEC);
+    if (f.fd_ < 0) {
+      const int err = errno;
+      return Out::failure(tiltctl::Status::InvalidArgument,
+                          "log " + path + ": cannot open for writing (" + std::strerror(err) + ")");
+    }
+#if defined(__linux__) && defined(FALLOC_FL_KEEP_SIZE)
+    if (f.regular() && reserve_bytes > 0 &&
+        ::fallocate(f.fd_, FALLOC_FL_KEEP_SIZE, 0, static_cast<off_t>(reserve_bytes)) != 0) {
+      const int err = errno;  // not supported by the file system: go on without the reservation
+      if (err != EOPNOTSUPP && err != ENOSYS && err != EINVAL)
+        return Out::failure(tiltctl::Status::InvalidArgument,
+                            "log " + path + ": cannot reserve " + std::to_string(reserve_bytes) +
+                                " bytes (" + std::strerror(err) + ")");
+    }
+#else
+    (void)reserve_bytes;
+#endif
+    return Out(std::move(f));
+  }
+
+  /// Whether `path` could be opened for writing, leaving no trace (for a dry run): "" or
+  /// "log PATH: cannot open for writing (reason)". An existing file is not modified.
+  static std::string probe(const std::string& path) {
+    const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
+    if (fd >= 0) {
+      ::close(fd);
+      ::unlink(path.c_str());
+      return {};
+    }
+    int err = errno;
+    if (err == EEXIST) {
+      const int fd2 = ::open(path.c_str(), O_WRONLY | O_CLOEXEC);
+      if (fd2 >= 0) {
+        ::close(fd2);
+        return {};
+      }
+      err = errno;
+    }
+    return "log " + path + ": cannot open for writing (" + std::strerror(err) + ")";
+  }
+
+  /// Replaces the file's content by `text` and flushes it to the disk.
+  /// \return true, or a failure "log PATH: cannot write (reason)".
+  tiltctl::Result<bool> replace(const std::string& text) {
+    using Out = tiltctl::Result<bool>;
+    auto fail = [&](int err) {
+      return Out::failure(tiltctl::Status::InvalidArgument,
+                          "log " + path_ + ": cannot write (" + std::strerror(err) + ")");
+    };
+    if (fd_ < 0) return fail(EBADF);
+    const bool reg = regular();
+    if (reg && (::ftruncate(fd_, 0) != 0 || ::lseek(fd_, 0, SEEK_SET) != 0)) return fail(errno);
+    std::size_t done = 0;
+    while (done < text.size()) {
+      const ssize_t n = ::write(fd_, text.data() + done, text.size() - done);
+      if (n < 0 && errno == EINTR) continue;
+      if (n <= 0) return fail(n < 0 ? errno : EIO);
+      done += static_cast<std::size_t>(n);
+    }
+    if (reg && ::fsync(fd_) != 0) return fail(errno);
+    written_ = true;
+    return true;
+  }
+
+  const std::string& path() const noexcept { return path_; }
+  bool is_open() const noexcept { return fd_ >= 0; }
+
+ private:
+  bool regular() const noexcept {
+    struct stat st {};
+    return ::fstat(fd_, &st) == 0 && S_ISREG(st.st_mode);
+  }
+  void close() noexcept {
+    if (fd_ < 0) return;
+    ::close(fd_);
+    fd_ = -1;
+    if (created_ && !written_) ::unlink(path_.c_str());
+  }
+
+  int fd_ = -1;
+  std::string path_;
+  bool created_ = false;
+  bool written_ = false;
+};
 
 class RunLog {
  public:
