@@ -4,6 +4,8 @@
 // polynomial gives it; each loop names its own files.
 #include "trbc/app/gain_check.hpp"
 
+#include "trbc/app/bench_app.hpp"
+
 #include <catch2/catch.hpp>
 
 #include <cmath>
