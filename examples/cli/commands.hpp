@@ -16,7 +16,7 @@ enum ExitCode : int { kExitOk = 0, kExitFailure = 1, kExitBadInput = 2 };
 
 using Runner = std::function<int()>;
 
-/// `tiltctl qp FILE.qp [--json]`: solves one QP file (cmd_qp.cpp).
+/// `tiltctl qp FILE [--json]`: solves a .qp, .qps sequence or standard QPS file (cmd_qp.cpp).
 void add_qp_command(CLI::App& app, Runner& run);
 
 /// `tiltctl vehicle FILE.toml [--json] [--tilt q1,...] [--frame flu|frd] [--plot out.png]`:
