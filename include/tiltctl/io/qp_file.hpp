@@ -1,7 +1,9 @@
 #pragma once
 
 /// \file
-/// Readers for QP problem files (docs/qp.md, API.md):
+/// Readers for the project's own QP problem files (docs/qp-files.md). The `.qps` sequence is
+/// not the standard QPS (MPS) format of the Maros–Mészáros set: that one is read by
+/// io/mps_qp_file.hpp.
 ///
 /// `.qp`, one problem:                     `.qps`, a sequence sharing H and A (MPC):
 /// ```
