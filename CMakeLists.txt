@@ -86,4 +86,19 @@ if(TILTCTL_INSTALL)
   install(FILES ${PROJECT_BINARY_DIR}/tiltctlConfig.cmake
                 ${PROJECT_BINARY_DIR}/tiltctlConfigVersion.cmake
           DESTINATION ${TILTCTL_CONFIG_DIR})
+
+  # pkg-config (`pkg-config --cflags tiltctl`): header-only, so arch-independent, in
+  # <datadir>/pkgconfig; relocatable through ${pcfiledir}.
+  set(TILTCTL_PC_DIR ${CMAKE_INSTALL_DATADIR}/pkgconfig)
+  if(IS_ABSOLUTE "${CMAKE_INSTALL_DATADIR}" OR IS_ABSOLUTE "${CMAKE_INSTALL_INCLUDEDIR}")
+    set(TILTCTL_PC_PREFIX_FROM_PCDIR "")
+    set(TILTCTL_PC_INCLUDEDIR "${CMAKE_INSTALL_FULL_INCLUDEDIR}")
+  else()
+    file(RELATIVE_PATH TILTCTL_PC_PREFIX_FROM_PCDIR "/prefix/${TILTCTL_PC_DIR}" "/prefix")
+    string(REGEX REPLACE "/$" "" TILTCTL_PC_PREFIX_FROM_PCDIR "${TILTCTL_PC_PREFIX_FROM_PCDIR}")
+    set(TILTCTL_PC_INCLUDEDIR "\${prefix}/${CMAKE_INSTALL_INCLUDEDIR}")
+  endif()
+  configure_file(cmake/tiltctl.pc.in ${PROJECT_BINARY_DIR}/tiltctl.pc @ONLY)
+  install(FILES ${PROJECT_BINARY_DIR}/tiltctl.pc DESTINATION ${TILTCTL_PC_DIR})
+  install(FILES LICENSE DESTINATION ${CMAKE_INSTALL_DATADIR}/doc/tiltctl)
 endif()

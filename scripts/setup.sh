@@ -10,6 +10,7 @@ packages=(
   libbenchmark-dev                # benchmarks (Google Benchmark)
   libtomlplusplus-dev libcli11-dev  # examples and the tiltctl command-line tool
   gnuplot-nox                     # plots
+  pkgconf                         # the install test checks `pkg-config --cflags tiltctl`
   clang libclang-rt-14-dev        # libFuzzer targets and their sanitizers
 )
 

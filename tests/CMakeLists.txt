@@ -96,8 +96,9 @@ if(TILTCTL_COMPILE_CHECKS)
   add_test(NAME compile:no_exceptions COMMAND tiltctl_no_exceptions)
 endif()
 
-# find_package(tiltctl CONFIG REQUIRED) from a staged install.
+# find_package(tiltctl CONFIG REQUIRED) and `pkg-config --cflags tiltctl` from a staged install.
 if(TILTCTL_INSTALL)
+  find_program(TILTCTL_PKG_CONFIG NAMES pkg-config pkgconf)
   add_test(NAME install:find_package
     COMMAND ${CMAKE_COMMAND}
       -DBUILD_DIR=${PROJECT_BINARY_DIR}
@@ -105,5 +106,7 @@ if(TILTCTL_INSTALL)
       -DCONSUMER_SRC=${CMAKE_CURRENT_SOURCE_DIR}/install
       -DCONSUMER_BUILD=${CMAKE_CURRENT_BINARY_DIR}/install_consumer
       -DCXX=${CMAKE_CXX_COMPILER}
+      -DPKG_CONFIG=${TILTCTL_PKG_CONFIG}
+      -DINSTALL_DATADIR=${CMAKE_INSTALL_DATADIR}
       -P ${CMAKE_CURRENT_SOURCE_DIR}/install/run_install_test.cmake)
 endif()
