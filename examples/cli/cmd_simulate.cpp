@@ -1,7 +1,7 @@
 // `tiltctl simulate FILE.toml [--json] [--out DIR]`: runs the closed-loop experiment of an
 // experiment file (tiltctl/io/experiment_file.hpp) on the simulated TRBC bench, writes
 // DIR/<name>.csv (one row per sample) and the plots DIR/<name>_states.png and
-// DIR/<name>_inputs.png (gnuplot), and prints the metrics (API.md):
+// DIR/<name>_inputs.png (gnuplot), and prints the metrics (docs/experiment-files.md):
 //   {"experiment": name, "samples": N, "rms_error": {"theta1": rad, "theta2": rad},
 //    "settled": b, "tilt_command_range": [min, max] (rad; when the controller commands tilts),
 //    "max_constraint_violation": rad, "qp_failures": n,
@@ -262,7 +262,7 @@ void declared_tilt_limits(const ExperimentSpec& s, double& lo, double& hi) {
   }
 }
 
-/// The fields of one run's metrics as JSON members (no braces), API.md's first.
+/// The fields of one run's metrics as JSON members (no braces), the fixed ones first.
 std::string metrics_json_members(const ExperimentMetrics& m) {
   std::string out = "\"samples\": " + std::to_string(m.samples) + ", \"rms_error\": {";
   for (std::size_t i = 0; i < m.tracked.size(); ++i) {
@@ -280,7 +280,7 @@ std::string metrics_json_members(const ExperimentMetrics& m) {
   out += ", \"step_time_us\": {\"median\": " + json_number(m.step_time_median_us) +
          ", \"p99\": " + json_number(m.step_time_p99_us) +
          ", \"max\": " + json_number(m.step_time_max_us) + "}";
-  // Beyond API.md.
+  // After the fixed keys (docs/experiment-files.md).
   out += ", \"planned_samples\": " + std::to_string(m.planned_samples);
   out += ", \"final_error\": {";
   for (std::size_t i = 0; i < m.tracked.size(); ++i) {

@@ -1,5 +1,5 @@
 // `tiltctl vehicle FILE.toml [--json] [--tilt q1,q2,...] [--frame flu|frd] [--plot out.png]`:
-// reads a vehicle file (API.md, docs/dynamics.md "Vehicle files"), and prints the effectiveness
+// reads a vehicle file (docs/dynamics.md "Vehicle files"), and prints the effectiveness
 // matrix at the given tilt, its rank and the hover trim:
 //   {"rotors": n, "wrench_order": ["Mx","My","Mz","Fx","Fy","Fz"], "effectiveness": [6 rows],
 //    "rank": r, "hover": {"feasible": b, "thrust": [...], "tilt": [...], "roll": φ, "pitch": θ}}
@@ -214,7 +214,7 @@ int report_vehicle(const tiltctl::Vehicle<double, Nr>& v, const std::string& nam
   tiltctl::effectiveness(v, q, B);
   // "rank": how many wrench directions thrust and tilt can command together, i.e. the rank of
   // the actuation matrix [dw/df, dw/dq (present joints)] at the given tilt with f = m g / Nr
-  // each (dynamics.md T6: Ryll quad 6, bi-copter 4); for fixed rotors it is the rank of B.
+  // each (docs/model.md T6: Ryll quad 6, bi-copter 4); for fixed rotors it is the rank of B.
   // The tolerance is relative to the largest singular value.
   tiltctl::RotorState<double, Nr> state;
   state.q = q;

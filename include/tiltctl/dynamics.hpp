@@ -4,7 +4,7 @@
 /// dynamics: vehicle description (rotors, tilt joints), example vehicles, tilt kinematics,
 /// rotor wrench and effectiveness, analytic wrench Jacobians, rigid-body derivatives, actuator
 /// models, PWM maps and tilt-actuator coupling, hover trim, linearisation, allocation and the FRD/NED
-/// adapters (dynamics.md §2–3).
+/// adapters (docs/model.md §2–3).
 
 #include "tiltctl/dynamics/actuators.hpp"
 #include "tiltctl/dynamics/allocation.hpp"

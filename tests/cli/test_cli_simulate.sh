@@ -20,13 +20,13 @@ assert '"$2" "$tmp.out" "$csv_file" 2>/dev/null; echo $?)
 }
 out=$tmp.dir
 
-# 0: a 2 s run of the §8.5.2 controller: the API.md keys, in order, with their types.
+# 0: a 2 s run of the §8.5.2 controller: the documented keys, in order, with their types.
 "$exe" simulate "$data/sim_short.toml" --json --out "$out" >"$tmp.out" 2>"$tmp.err"; rc=$?
 check "sim_short exits 0" $([ $rc -eq 0 ]; echo $?)
 check "stderr empty" $([ ! -s "$tmp.err" ]; echo $?)
 check "one line of JSON" $([ "$(wc -l <"$tmp.out")" -eq 1 ] && grep -q '^{.*}$' "$tmp.out"; echo $?)
 csv_file=$out/sim_short.csv
-pycheck "the API.md keys first, in order" 'list(d)[:8]==["experiment","samples","rms_error","settled","tilt_command_range","max_constraint_violation","qp_failures","step_time_us"]'
+pycheck "the fixed keys first, in order" 'list(d)[:8]==["experiment","samples","rms_error","settled","tilt_command_range","max_constraint_violation","qp_failures","step_time_us"]'
 pycheck "experiment and samples" 'd["experiment"]=="sim_short" and d["samples"]==100 and type(d["samples"]) is int'
 pycheck "rms_error: theta1, theta2 >= 0" 'set(d["rms_error"])=={"theta1","theta2"} and all(isinstance(v,float) and v>=0 for v in d["rms_error"].values())'
 pycheck "settled is a boolean" 'type(d["settled"]) is bool'

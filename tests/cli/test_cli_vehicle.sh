@@ -11,14 +11,14 @@ pycheck() {
   check "$1" $(python3 -c 'import json,sys,math; d=json.load(open(sys.argv[1])); assert '"$2" "$tmp.out" 2>/dev/null; echo $?)
 }
 
-# 0: the dual-axis quad (X layout, mass 1.5 kg, g 9.81): one JSON object with the API.md keys,
+# 0: the dual-axis quad (X layout, mass 1.5 kg, g 9.81): one JSON object with the documented keys,
 # hover thrust m g / 4 on each rotor, level; thrust and tilt together span all 6 directions.
 "$exe" vehicle "$data/dual_axis_quad.toml" --json >"$tmp.out" 2>"$tmp.err"; rc=$?
 check "dual_axis_quad exits 0" $([ $rc -eq 0 ]; echo $?)
 check "one line of JSON" $([ "$(wc -l <"$tmp.out")" -eq 1 ] && grep -q '^{.*}$' "$tmp.out"; echo $?)
 check "rotors" $(grep -q '"rotors": 4,' "$tmp.out"; echo $?)
 check "wrench_order" $(grep -q '"wrench_order": \["Mx", "My", "Mz", "Fx", "Fy", "Fz"\]' "$tmp.out"; echo $?)
-pycheck "exactly the API.md keys" 'set(d)=={"rotors","wrench_order","effectiveness","rank","hover"} and set(d["hover"])=={"feasible","thrust","tilt","roll","pitch"}'
+pycheck "exactly the documented keys" 'set(d)=={"rotors","wrench_order","effectiveness","rank","hover"} and set(d["hover"])=={"feasible","thrust","tilt","roll","pitch"}'
 pycheck "effectiveness is 6 x 4" 'len(d["effectiveness"])==6 and all(len(r)==4 for r in d["effectiveness"])'
 pycheck "hover thrust m g / 4 each" 'all(abs(f-1.5*9.81/4)<1e-9 for f in d["hover"]["thrust"])'
 pycheck "hover level, feasible, 8 tilt values" 'd["hover"]["feasible"] is True and d["hover"]["roll"]==0 and d["hover"]["pitch"]==0 and len(d["hover"]["tilt"])==8'

@@ -25,7 +25,7 @@ tiltctl::Result<tiltctl::ServoGains<double>> design_thesis_lqt(const tiltctl_tes
 
 TEST_CASE("design_servo_lqt reproduces the thesis LQT gains", "[control][lqt][thesis]") {
   // The tilting-rotor gains of §7.3.3 do not reproduce to their printed digits from any model
-  // the thesis states (reference/thesis-gains.md §3); 0.025 is the documented gap.
+  // the thesis states (docs/control.md, "Reproducing the thesis"); 0.025 is the documented gap.
   const ThesisLqtCase cases[] = {{"lqt_fixed_rotor_sec7_3_3", 1e-4},
                                  {"lqt_tilt_rotor_sec7_3_3", 0.025},
                                  {"alt_lqt_sec8_5_2", 1e-4}};

@@ -1,4 +1,4 @@
-// Motor and servo models: dynamics.md §4 T9 (thesis poles, limits, ZOH against the series).
+// Motor and servo models: docs/model.md §4 T9 (thesis poles, limits, ZOH against the series).
 
 #include <catch2/catch.hpp>
 

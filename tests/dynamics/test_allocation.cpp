@@ -1,4 +1,4 @@
-// Virtual-force allocation: dynamics.md §4 T7.
+// Virtual-force allocation: docs/model.md §4 T7.
 
 #include <catch2/catch.hpp>
 

@@ -1,5 +1,5 @@
-// The five example vehicles of DESIGN.md, and the thesis bi-copter reduced to the test bench's
-// Frame P (thesis eqs 5.35, 5.36; dynamics.md §2.11, test T5).
+// The five example vehicles, and the thesis bi-copter reduced to the test bench's
+// Frame P (thesis eqs 5.35, 5.36; docs/model.md §2.11, test T5).
 
 #include <catch2/catch.hpp>
 
@@ -16,7 +16,7 @@ bool example_test_contains(const char* haystack, const char* needle) {
 
 }  // namespace
 
-TEST_CASE("the five vehicles of DESIGN.md build and have the documented structure", "[dynamics]") {
+TEST_CASE("the five example vehicles build and have the documented structure", "[dynamics]") {
   const auto bi = tiltctl::make_thesis_bicopter();
   REQUIRE(bi.ok());
   CHECK(bi.value().num_tilt_joints() == 2);
@@ -59,7 +59,7 @@ TEST_CASE("the five vehicles of DESIGN.md build and have the documented structur
 TEST_CASE("T5: the bi-copter in Frame P reproduces thesis eqs 5.35 and 5.36 with the errata "
           "mapping",
           "[dynamics][T5]") {
-  // dynamics.md §2.11: with the ch. III model, a right-handed Frame P reproduces both equations
+  // docs/model.md §2.11: with the ch. III model, a right-handed Frame P reproduces both equations
   // only if x_P = +z_B (up), y_P = −y_B, z_P = x_B, and the thesis α is minus our joint angle.
   const auto v = tiltctl::make_thesis_bicopter();
   REQUIRE(v.ok());

@@ -1,4 +1,4 @@
-// FRD/NED adapters and the PX4 cross-check: dynamics.md §4 T1 and T8.
+// FRD/NED adapters and the PX4 cross-check: docs/model.md §4 T1 and T8.
 
 #include <catch2/catch.hpp>
 
@@ -38,7 +38,7 @@ TEMPLATE_TEST_CASE("T1: PX4 quad-X effectiveness in FRD equals PX4's expected ma
   const auto v = frames_px4_quad_x<TestType>();
   tiltctl::Matrix<TestType, 6, 4> B_FLU;
   tiltctl::effectiveness(v, tiltctl::Matrix<TestType, 4, 2>::Zero().eval(), B_FLU);
-  // dynamics.md §4 T1, rows Mx, My, Mz, Fx, Fy, Fz.
+  // docs/model.md §4 T1, rows Mx, My, Mz, Fx, Fy, Fz.
   const TestType k = TestType(0.05);
   tiltctl::Matrix<TestType, 6, 4> px4_expected, ours_flu;
   px4_expected << -1, 1, 1, -1,  //

@@ -1,4 +1,4 @@
-// Hover trim: dynamics.md §4 T2 (closed-form equilibria to 1e-9).
+// Hover trim: docs/model.md §4 T2 (closed-form equilibria to 1e-9).
 
 #include <catch2/catch.hpp>
 
@@ -43,7 +43,7 @@ TEST_CASE("T2: the tail-tilt tri needs a roll angle; trim equals the closed form
   REQUIRE(t.ok());
   CHECK_FALSE(t.value().level);
   CHECK(t.value().feasible);
-  // dynamics.md §4 T2: tan b2 = -s2 k / L, f2 = f1 cos b2, tan phi = f2 s b2 / (f1 + f3 + f2 c b2).
+  // docs/model.md T2: tan b2 = -s2 k / L, f2 = f1 cos b2, tan phi = f2 s b2 / (f1 + f3 + f2 c b2).
   const double b2 = std::atan(-v.rotors[1].sigma * 0.016 / 0.3);
   const double cb = std::cos(b2), sb = std::sin(b2);
   const double phi = std::atan(cb * sb / (2.0 + cb * cb));

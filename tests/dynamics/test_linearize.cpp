@@ -1,4 +1,4 @@
-// Linearisation about hover: dynamics.md §4 T10 (against finite differences of the nonlinear
+// Linearisation about hover: docs/model.md §4 T10 (against finite differences of the nonlinear
 // model with the error-state attitude, gravity entries, Σ[H]× block, controllability).
 
 #include <catch2/catch.hpp>

@@ -1,5 +1,5 @@
 // Rigid-body derivatives and the gyroscopic sign by conservation of angular momentum:
-// dynamics.md §4 T4 (and the regression showing the printed thesis eq 3.12 does not conserve).
+// docs/model.md §4 T4 (and the regression showing the printed thesis eq 3.12 does not conserve).
 
 #include <catch2/catch.hpp>
 

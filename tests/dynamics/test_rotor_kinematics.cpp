@@ -1,4 +1,4 @@
-// Tilt kinematics of one rotor (dynamics.md eqs 2.1, 2.3, 2.8): the rotor frame is the mount
+// Tilt kinematics of one rotor (docs/model.md §2.1, 2.3, 2.8): the rotor frame is the mount
 // frame times the joint rotations, and the derivatives ∂a/∂q = ē × a, ∂d/∂q (pivot offsets)
 // equal central differences.
 

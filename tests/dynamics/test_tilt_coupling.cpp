@@ -1,4 +1,4 @@
-// Tilt actuators driving several joints (dynamics.md §2.7): actuator numbering, the maps
+// Tilt actuators driving several joints (docs/model.md §2.7): actuator numbering, the maps
 // between actuator positions and joint angles, the induced actuator limits, and the chain
 // rule ∂w/∂s = (∂w/∂q)(∂q/∂s) against central differences of the nonlinear wrench.
 

@@ -1,4 +1,4 @@
-// Rotor wrench and effectiveness: dynamics.md §4 T3 (symmetries), T5 (printed eq 3.9 vs the
+// Rotor wrench and effectiveness: docs/model.md §4 T3 (symmetries), T5 (printed eq 3.9 vs the
 // corrected rows) and the closed-form equilibria of T2 checked on the wrench.
 
 #include <catch2/catch.hpp>
@@ -43,7 +43,7 @@ Eigen::Vector3d wrench_test_printed_3_9(double g, double al, double be, double L
                          L * cg * (sg * sa * cb - cg * sb) - L * sg * (cg * sa * cb - sg * sb));
 }
 
-/// dynamics.md §2.3, the corrected closed-form rows.
+/// docs/model.md §2.3, the corrected closed-form rows.
 Eigen::Vector3d wrench_test_corrected_3_9(double g, double al, double be, double L, double z) {
   const double sg = std::sin(g), cg = std::cos(g), sa = std::sin(al), ca = std::cos(al);
   const double sb = std::sin(be), cb = std::cos(be);
@@ -237,7 +237,7 @@ TEST_CASE("T5: corrected eq 3.9 rows equal d x F; printed rows 2-3 differ as the
     printed_sum += f * wrench_test_printed_3_9((2.0 * i + 1.0) * wrench_test_pi / 4.0, 0.0, beta, L, 0.0);
   }
   CHECK(printed_sum.cwiseAbs().maxCoeff() < 1e-15);
-  CHECK(w(2) == Approx(-0.5209).margin(5e-5));  // dynamics.md §4 T5
+  CHECK(w(2) == Approx(-0.5209).margin(5e-5));  // docs/model.md §4 T5
   CHECK(std::abs(w(0)) < 1e-15);
   CHECK(std::abs(w(1)) < 1e-15);
 }

@@ -1,5 +1,5 @@
 // Analytic wrench Jacobians against central differences, and the hover actuation ranks:
-// dynamics.md §4 T6.
+// docs/model.md §4 T6.
 
 #include <catch2/catch.hpp>
 

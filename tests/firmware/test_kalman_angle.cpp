@@ -81,7 +81,7 @@ TEST_CASE("KalmanAngle at 50 Hz with the TKJ defaults: the steady gains of the t
   int n95 = -1;
   for (int i = 1; i <= 2000; ++i) k.update(0.0, 0.0, 0.02);
   const double k_steady = k.gain_angle();
-  CHECK(k_steady == Approx(0.048).margin(0.0005));        // beaglebone.md §3: ≈ 0.048
+  CHECK(k_steady == Approx(0.048).margin(0.0005));        // docs/board.md §3: ≈ 0.048
   CHECK(k.gain_bias() == Approx(-0.044).margin(0.0005));  // ≈ −0.044, negative
   k.reset(0.0);
   for (int i = 1; i <= 2000 && n95 < 0; ++i) {

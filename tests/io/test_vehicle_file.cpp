@@ -227,7 +227,7 @@ km = 0
   CHECK(r.axis0() == tiltctl::Vector<double, 3>::UnitZ());
   CHECK(r.R_mount.col(0) == tiltctl::Vector<double, 3>::UnitX());  // the arm
   CHECK(r.sigma == -1);
-  CHECK(r.coefficients.I_rotor == 0.0);  // API.md: rotor_inertia defaults to 0
+  CHECK(r.coefficients.I_rotor == 0.0);  // docs/dynamics.md: rotor_inertia defaults to 0
   CHECK(r.coefficients.omega_min == 0.0);
   CHECK(r.coefficients.omega_max == 1500.0);
   CHECK(r.coefficients.tau_up == 0.05);

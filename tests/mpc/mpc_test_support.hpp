@@ -15,7 +15,7 @@ namespace mpc_test {
 
 using Problem = tiltctl::mpc::MpcProblem<double>;
 
-/// Thesis §8.5.2: model (8.14) with the inner attitude loop closed (thesis-gains.md §6),
+/// Thesis §8.5.2: model (8.14) with the inner attitude loop closed (tests/data/thesis_gains.json),
 /// y = [θ1, θ1d], Q = diag(3, 0.4), R = diag(0.2, 0.2), Nx = 18, Nu = 6, 0 <= α <= 0.3491 rad.
 inline Problem thesis_problem() {
   const auto c = tiltctl_test::thesis_case("mpc_models_sec8_1")["eq8_14"];

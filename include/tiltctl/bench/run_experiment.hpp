@@ -5,8 +5,9 @@
 /// set, then per sample k (t = k Ts) reads the sensors (encoder quantisation, IMU noise and
 /// bias, seeded), steps the controller (timed), and integrates the nonlinear plant over the
 /// sample with the command held (RK4, `substeps` steps; the actuators clamp inside the plant).
-/// Returns the traces and the metrics of API.md's `tiltctl simulate`. Design-time code
-/// (allocates the traces once); the controller step inside the loop is the run-time one.
+/// Returns the traces and the metrics `tiltctl simulate` prints (docs/experiment-files.md).
+/// Design-time code (allocates the traces once); the controller step inside the loop is the
+/// run-time one.
 
 #include <algorithm>
 #include <chrono>
@@ -32,7 +33,7 @@ struct TrackedError {
   bool settled = false;    ///< within 0.5° of the reference over the last 2 s
 };
 
-/// The figures of one run (API.md, `tiltctl simulate`). Angles in rad.
+/// The figures of one run (docs/experiment-files.md, `tiltctl simulate`). Angles in rad.
 struct ExperimentMetrics {
   int samples = 0;                    ///< samples run
   int planned_samples = 0;            ///< duration / Ts

@@ -7,7 +7,7 @@
 /// integrals of the tracking errors, z = [∫(Cc x - r) dt; x]:
 ///   zdot = [0 Cc; 0 Ac] z + [0; Bc] u      (thesis eq 7.20 form, integrators first)
 /// then discretised by ZOH at Ts and regulated by the discrete LQR u = -K z = -K_i ∫e - K_x x.
-/// This is the recipe that reproduces the thesis gains (reference/thesis-gains.md).
+/// This is the recipe that reproduces the thesis gains (docs/control.md, "Reproducing the thesis").
 
 #include "tiltctl/control/lqr.hpp"
 #include "tiltctl/core/c2d.hpp"

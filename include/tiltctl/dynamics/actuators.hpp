@@ -1,7 +1,7 @@
 #pragma once
 
 /// \file
-/// Actuator models (dynamics.md §2.7, thesis ch. VI/VIII): first-order motors with separate
+/// Actuator models (docs/model.md §2.7, thesis ch. VI/VIII): first-order motors with separate
 /// up/down time constants, and tilt servos (none / first order / second order, eq 8.13) with
 /// position and rate limits. Continuous models for simulation and linearisation, and exact
 /// zero-order-hold steps for run time.
@@ -58,7 +58,7 @@ struct TiltServoLinearModel {
   Matrix<Scalar, 2, 1> B = Matrix<Scalar, 2, 1>::Zero();  ///< [0; ωn²] or [1/τ]
 };
 
-/// The linear model of a joint's servo (dynamics.md §2.7; thesis eq 8.13 for SecondOrder,
+/// The linear model of a joint's servo (docs/model.md §2.7; thesis eq 8.13 for SecondOrder,
 /// whose poles −ζωn ± jωn√(1−ζ²) are −4.07 ± 3.48j for the thesis servo, test T9).
 template <class Scalar>
 TiltServoLinearModel<Scalar> tilt_servo_linear_model(const TiltJoint<Scalar>& joint) noexcept {

@@ -1,7 +1,7 @@
 #pragma once
 
 /// \file
-/// Control allocation by the virtual-force form (dynamics.md §2.8, Kamel 2018 generalised):
+/// Control allocation by the virtual-force form (docs/model.md §2.8, Kamel 2018 generalised):
 /// per rotor u_i = f_i a_i restricted to the directions its joints can reach, so that the
 /// static wrench is exactly linear, w = Σ [[d_i]× − σ_i κ_i I ; I] u_i; pseudo-inverse, then
 /// f_i = |u_i| and the joint angles by inverse kinematics; thrust and tilt limits with the

@@ -1,7 +1,7 @@
 #pragma once
 
 /// \file
-/// The five vehicles of DESIGN.md, built from geometry (dynamics.md §3 table): the thesis
+/// The five example vehicles, built from geometry (docs/model.md §3 table): the thesis
 /// tilt-rotor bi-copter, the Ryll 2012 lateral-tilt quad, a dual-axis tilt quad, a tri-copter
 /// with a tilting tail and a fixed hexa. Design time; each returns a validated `Vehicle`.
 
@@ -33,7 +33,7 @@ struct ExampleVehicleParams {
 };
 
 /// Thesis bi-copter defaults: second-order servo of eq 8.13 (ω_n = 5.36 rad/s, ζ = 0.760),
-/// motor pole −9.07 rad/s (τ = 1/9.07 s, §6), tilt range 0–35° (dynamics.md §3). The mass,
+/// motor pole −9.07 rad/s (τ = 1/9.07 s, §6), tilt range 0–35° (docs/model.md §3). The mass,
 /// inertia and arm length are illustrative, not the bench's identified values.
 template <class Scalar = double>
 ExampleVehicleParams<Scalar> thesis_bicopter_params() {

@@ -2,7 +2,7 @@
 
 /// \file
 /// Adapters between tiltctl's frames (body FLU, world ENU) and PX4/ArduPilot's (body FRD,
-/// world NED), and PX4's and rotorpy's rotor parameters (dynamics.md §3). The library itself
+/// world NED), and PX4's and rotorpy's rotor parameters (docs/model.md §3). The library itself
 /// never uses FRD or NED.
 ///
 /// Body vectors (positions, axes, forces, torques): v_FLU = S v_FRD, S = diag(1, −1, −1), a
@@ -55,7 +55,7 @@ Vector<Scalar, 3> ned_from_enu(const Vector<Scalar, 3>& v_ENU) noexcept {
   return enu_from_ned(v_ENU);
 }
 
-/// q_ENU_FLU = q_P ⊗ q_NED_FRD ⊗ q_S^-1 (dynamics.md §3).
+/// q_ENU_FLU = q_P ⊗ q_NED_FRD ⊗ q_S^-1 (docs/model.md §3).
 template <class Scalar>
 Eigen::Quaternion<Scalar> q_enu_flu_from_ned_frd(const Eigen::Quaternion<Scalar>& q_NED_FRD) noexcept {
   const Eigen::Quaternion<Scalar> qP(enu_from_ned_matrix<Scalar>());
@@ -127,7 +127,7 @@ Px4Rotor<Scalar> px4_from_rotor(const RotorSpec<Scalar>& rotor) noexcept {
 
 /// One rotor as rotorpy describes it (`rotor_pos`, `rotor_directions`, `k_eta`, `k_m`), body
 /// FLU, thrust along body z. rotorpy applies `rotor_dir · k_m ω² e3` to the body, the torque a
-/// rotor spinning with σ = −rotor_dir exerts (dynamics.md §3): rotor_dir = −σ.
+/// rotor spinning with σ = −rotor_dir exerts (docs/model.md §3): rotor_dir = −σ.
 template <class Scalar = double>
 struct RotorpyRotor {
   Vector<Scalar, 3> position = Vector<Scalar, 3>::Zero();  ///< rotor_pos [m], FLU, from the CG

@@ -1,7 +1,7 @@
 #pragma once
 
 /// \file
-/// Hover trim (dynamics.md §2.9): thrusts, tilt angles and, where no level trim exists, roll
+/// Hover trim (docs/model.md §2.9): thrusts, tilt angles and, where no level trim exists, roll
 /// and pitch such that the static rotor wrench balances gravity with v = ω = 0. Design time.
 
 #include <cmath>
@@ -103,7 +103,7 @@ bool hover_gauss_newton(const Vehicle<double, Nr>& v, bool free, const HoverTrim
 
 }  // namespace detail
 
-/// Hover trim of a vehicle: solves B(q) f = [0; m g Rᵀ e3] (dynamics.md §2.9) by Gauss–Newton
+/// Hover trim of a vehicle: solves B(q) f = [0; m g Rᵀ e3] (docs/model.md §2.9) by Gauss–Newton
 /// with minimum-norm steps from the preferred point f = m g / Nr, q = 0, level. When no level
 /// trim exists (e.g. a tri-copter with a tilted tail) roll and pitch become unknowns.
 /// Computed in double for any Scalar.

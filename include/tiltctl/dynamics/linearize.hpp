@@ -1,7 +1,7 @@
 #pragma once
 
 /// \file
-/// Analytic linearisation about a hover trim (dynamics.md §2.10) with an error-state attitude
+/// Analytic linearisation about a hover trim (docs/model.md §2.10) with an error-state attitude
 /// R = R_eq Exp(δθ), the servo states of the tilt joints, thrusts and tilt commands as inputs.
 /// Discretise the result with `c2d_zoh` (core). Design time.
 
@@ -36,7 +36,7 @@ struct HoverLinearisation {
 };
 
 /// Linearises the vehicle about `trim` (thrusts, tilts, roll and pitch; v = ω = 0), with all
-/// the wrench terms of `terms` (dynamics.md §2.10):
+/// the wrench terms of `terms` (docs/model.md §2.10):
 ///   m δv̇ = −R_eq [F_eq]× δθ + R_eq (∂F/∂f δf + ∂F/∂q δq),   δθ̇ = δω,
 ///   J δω̇ = ∂M/∂f δf + ∂M/∂q δq + Σ[H_i]× δω + Σ [H_i]× ē_ij δq̇_ij.
 /// \note Design time; computed in double and rounded to Scalar.

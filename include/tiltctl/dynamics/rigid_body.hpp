@@ -1,7 +1,7 @@
 #pragma once
 
 /// \file
-/// Rigid-body 6-DOF derivatives with a Hamilton attitude quaternion (dynamics.md eq 2.6, thesis
+/// Rigid-body 6-DOF derivatives with a Hamilton attitude quaternion (docs/model.md §2.6, thesis
 /// 3.15): ṗ = v, m v̇ = R F_B − m g e3, q̇ = ½ q ⊗ (0, ω), J ω̇ = M_B − ω × J ω.
 /// Run time: noexcept, fixed size, no allocation.
 

@@ -2,7 +2,7 @@
 
 /// \file
 /// One rotor of a multicopter: where it sits, how it is mounted, how it spins, its propeller
-/// constants, and its 0–2 tilt joints (dynamics.md §2.1–2.5, §3). Design time.
+/// constants, and its 0–2 tilt joints (docs/model.md §2.1–2.5, §3). Design time.
 
 #include <array>
 #include <cmath>
@@ -15,10 +15,10 @@
 
 namespace tiltctl {
 
-/// Propeller and motor constants of one rotor (SI). Defaults are those of API.md's example.
+/// Propeller and motor constants of one rotor (SI). Defaults: docs/dynamics.md "Vehicle files".
 template <class Scalar = double>
 struct RotorCoefficients {
-  Scalar k_f = Scalar(1.0e-5);      ///< [N s^2] thrust f = k_f Ω|Ω| (dynamics.md eq 2.2), > 0
+  Scalar k_f = Scalar(1.0e-5);      ///< [N s^2] thrust f = k_f Ω|Ω| (docs/model.md §2.2), > 0
   Scalar k_m = Scalar(1.6e-7);      ///< [N m s^2] drag torque k_m Ω|Ω| (eq 2.4), >= 0
   Scalar I_rotor = Scalar(3.0e-5);  ///< [kg m^2] spin-axis inertia, propeller + bell, >= 0
   Scalar omega_min = Scalar(0);     ///< [rad/s] lowest speed, >= 0
@@ -27,7 +27,7 @@ struct RotorCoefficients {
   Scalar tau_down = Scalar(0.05);   ///< [s] motor time constant when slowing down, > 0
 };
 
-/// A rotor: geometry, spin direction, constants and tilt chain (dynamics.md §3 `RotorSpec`).
+/// A rotor: geometry, spin direction, constants and tilt chain (docs/model.md §3 `RotorSpec`).
 ///
 /// The thrust axis in the body frame is a_i = R_i e3 with R_i = R_mount · Π_j Rot(e_ij, q_ij)
 /// (eq 2.1); its spin vector is σ_i Ω_i a_i with Ω_i >= 0 (eq 2.5).
@@ -92,7 +92,7 @@ Result<RotorSpec<Scalar>> rotor_from_arm(Scalar gamma, Scalar L, Scalar z, int s
 
 /// The PX4-like form: rotor at `position` with thrust axis `axis` (body FLU, any length > 0).
 /// The mount x axis is the direction from the CG to the rotor projected onto the rotor plane
-/// (API.md), or body x (then y) when that projection vanishes.
+/// (docs/dynamics.md), or body x (then y) when that projection vanishes.
 template <class Scalar>
 Result<RotorSpec<Scalar>> rotor_from_axis(const Vector<Scalar, 3>& position,
                                           const Vector<Scalar, 3>& axis, int sigma,

@@ -3,7 +3,7 @@
 /// \file
 /// Tilt kinematics of one rotor at given joint angles: the rotor frame R_i, the thrust axis a_i,
 /// the moment arm d_i(q), the joint axes in the body frame and their derivatives
-/// (dynamics.md eqs 2.1, 2.3, 2.5, 2.8). Run time: noexcept, fixed size, no allocation.
+/// (docs/model.md §2.1, 2.3, 2.5, 2.8). Run time: noexcept, fixed size, no allocation.
 
 #include <array>
 
@@ -31,7 +31,7 @@ struct RotorKinematics {
 
 /// Evaluates the tilt kinematics of `rotor` at joint angles q = (q_i1, q_i2) [rad] (entries
 /// beyond rotor.num_joints are ignored).
-/// \note dynamics.md eq 2.1: R_i = R0_i Rot(e_i1, q_i1) Rot(e_i2, q_i2); ∂R_i/∂q_ij =
+/// \note docs/model.md §2.1: R_i = R0_i Rot(e_i1, q_i1) Rot(e_i2, q_i2); ∂R_i/∂q_ij =
 /// [ē_ij]× R_i with ē_ij = R0_i Π_{k<j} Rot(e_ik, q_ik) e_ij (eq 2.8, written in B).
 /// Run time: noexcept, no allocation.
 template <class Scalar>

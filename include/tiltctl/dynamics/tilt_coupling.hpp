@@ -1,7 +1,7 @@
 #pragma once
 
 /// \file
-/// Tilt actuators and the joints they drive (dynamics.md §2.7): one actuator may move several
+/// Tilt actuators and the joints they drive (docs/model.md §2.7): one actuator may move several
 /// joints, q_ij = g_ij s_k + b_ij (FAST-Hex's single tilt motor, PX4's collective tilt, the
 /// thesis four-bar linkage). `make_tilt_actuator_map` resolves the `TiltJoint::actuator` fields
 /// into actuator columns once; the run-time maps between actuator positions s and joint angles q

@@ -2,7 +2,7 @@
 
 /// \file
 /// A revolute tilt joint between a rotor's mount frame and its thrust axis, with its limits, its
-/// servo model and its coupling to an actuator (dynamics.md §2.1, §2.7, §3).
+/// servo model and its coupling to an actuator (docs/model.md §2.1, §2.7, §3).
 
 #include <cstdint>
 #include <limits>
@@ -11,7 +11,7 @@
 
 namespace tiltctl {
 
-/// Which model the servo that drives a tilt joint follows (dynamics.md §2.7).
+/// Which model the servo that drives a tilt joint follows (docs/model.md §2.7).
 enum class ServoKind : std::uint8_t {
   None,         ///< ideal: q follows its command instantly
   FirstOrder,   ///< qdot = (q_cmd - q) / tau
@@ -44,7 +44,7 @@ struct ServoModel {
 };
 
 /// One revolute joint of a rotor's tilt chain: R_i = R0_i · Rot(e_i1, q_i1) · Rot(e_i2, q_i2)
-/// (dynamics.md eq 2.1). Build rotors with `rotor_from_arm` / `rotor_from_axis`, add joints with
+/// (docs/model.md §2.1). Build rotors with `rotor_from_arm` / `rotor_from_axis`, add joints with
 /// `add_tilt_joint`; `make_vehicle` validates every field and normalises `axis`.
 template <class Scalar = double>
 struct TiltJoint {
@@ -55,10 +55,10 @@ struct TiltJoint {
   Scalar q_max = Scalar(0.5);   ///< [rad] upper position limit
   /// [rad/s] rate limit, > 0 (infinity: none).
   Scalar qdot_max = std::numeric_limits<Scalar>::infinity();
-  ServoModel<Scalar> servo{};  ///< servo dynamics (dynamics.md §2.7)
+  ServoModel<Scalar> servo{};  ///< servo dynamics (docs/model.md §2.7)
   /// [m] pivot offset o_ij, in the frame after this joint: from this joint's axis to the next
   /// joint's axis, or to the rotor for the last joint. Zero when the axes meet the thrust line;
-  /// otherwise d_i(q) = p_i + Σ_j R_{<=j} o_ij (dynamics.md §2.3).
+  /// otherwise d_i(q) = p_i + Σ_j R_{<=j} o_ij (docs/model.md §2.3).
   Vector<Scalar, 3> origin_offset = Vector<Scalar, 3>::Zero();
   /// Coupling q = gain · s_actuator + bias: index of the actuator driving this joint, or -1 for
   /// a dedicated actuator (several joints may share one index, e.g. FAST-Hex).

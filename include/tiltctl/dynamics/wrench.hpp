@@ -2,10 +2,10 @@
 
 /// \file
 /// The body wrench produced by the rotors: thrust, thrust moment d × F, drag torque, gyroscopic
-/// and spin-up torques (dynamics.md §2.2–2.6, the corrected eq 3.12), each switchable; and the
+/// and spin-up torques (docs/model.md §2.2–2.6, the corrected eq 3.12), each switchable; and the
 /// effectiveness matrix built from r × F. Run time: noexcept, fixed size, no allocation.
 ///
-/// Wrench order everywhere: w = [Mx, My, Mz, Fx, Fy, Fz] (API.md `wrench_order`), body FLU,
+/// Wrench order everywhere: w = [Mx, My, Mz, Fx, Fy, Fz] (docs/dynamics.md), body FLU,
 /// about the CG, in N m and N.
 
 #include <cmath>
@@ -60,7 +60,7 @@ Scalar rotor_speed_for_thrust(const RotorSpec<Scalar>& rotor, Scalar f) noexcept
 /// body angular velocity, \param[out] w (6) [Mx, My, Mz, Fx, Fy, Fz] in B about the CG.
 /// \return `Ok`; `InvalidArgument` (and w = 0) when an input is not finite.
 /// \note M_G = Σ_i [−(ω + ω_rel,i) × H_i − σ_i I_M,i Ω̇_i a_i], H_i = σ_i I_M,i Ω_i a_i:
-/// dynamics.md eq (2.5), corrected from thesis eq 3.12 (per rotor, minus sign, spin-up kept).
+/// docs/model.md §2.5, corrected from thesis eq 3.12 (per rotor, minus sign, spin-up kept).
 /// Run time: noexcept, no allocation, O(Nr).
 template <class Scalar, int Nr>
 Status rotor_wrench(const Vehicle<Scalar, Nr>& vehicle, const WrenchTerms& terms,
@@ -102,7 +102,7 @@ Status rotor_wrench(const Vehicle<Scalar, Nr>& vehicle, const WrenchTerms& terms
 }
 
 /// Effectiveness matrix at tilt q: column i is the wrench per newton of thrust of rotor i,
-/// B_i = [d_i × a_i − σ_i κ_i a_i ; a_i] (dynamics.md §2.8), built from r × F.
+/// B_i = [d_i × a_i − σ_i κ_i a_i ; a_i] (docs/model.md §2.8), built from r × F.
 ///
 /// \param q (Nr×2) [rad] tilt angles, \param terms which of thrust / thrust moment / drag
 /// torque to include (the dynamic terms are not linear in f and are ignored),

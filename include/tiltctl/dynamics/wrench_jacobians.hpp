@@ -1,7 +1,7 @@
 #pragma once
 
 /// \file
-/// Analytic Jacobians of the rotor wrench (dynamics.md §2.8) with respect to the thrusts, the
+/// Analytic Jacobians of the rotor wrench (docs/model.md §2.8) with respect to the thrusts, the
 /// rotor speeds and accelerations, the tilt angles, the tilt rates and the body rate.
 /// Run time: noexcept, fixed size, no allocation.
 
@@ -32,7 +32,7 @@ struct WrenchJacobians {
 
 /// Evaluates all wrench Jacobians at (state, omega_B), for the same `terms` as `rotor_wrench`.
 ///
-/// \note dynamics.md §2.8: ∂a/∂q_ij = ē_ij × a_i; ∂w/∂q_ij = f_i [d × ∂a − σκ ∂a ; ∂a] +
+/// \note docs/model.md §2.8: ∂a/∂q_ij = ē_ij × a_i; ∂w/∂q_ij = f_i [d × ∂a − σκ ∂a ; ∂a] +
 /// f_i [∂d/∂q × a ; 0]; ∂M_G/∂ω = Σ [H_i]×; ∂M_G/∂q̇_ij = [H_i]× ē_ij; the tilt derivative of
 /// M_G includes the motion of the later joint axes, ∂ē_ik/∂q_ij = ē_ij × ē_ik (k > j).
 /// \return `Ok`; `InvalidArgument` (all zero) on non-finite input. Run time: noexcept.

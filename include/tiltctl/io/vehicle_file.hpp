@@ -1,7 +1,7 @@
 #pragma once
 
 /// \file
-/// Vehicle files (TOML, API.md "Vehicle file"; every key in docs/dynamics.md "Vehicle files"):
+/// Vehicle files (TOML; every key in docs/dynamics.md "Vehicle files"):
 /// read into a `VehicleDescription` (any number of rotors), turned into a validated
 /// `Vehicle<Scalar, Nr>` by `to_vehicle<Nr>` or `visit_vehicle`, and written back by
 /// `format_vehicle` (round trips are exact up to the normalisation of axes).
@@ -133,7 +133,7 @@ std::string format_vehicle(const VehicleDescription<Scalar>& description,
 
 namespace detail {
 
-/// Defaults of the optional rotor keys (RotorCoefficients, except rotor_inertia = 0, API.md).
+/// Defaults of the optional rotor keys (RotorCoefficients; rotor_inertia 0; docs/dynamics.md).
 template <class Scalar>
 RotorCoefficients<Scalar> file_rotor_defaults() {
   RotorCoefficients<Scalar> c;

@@ -1,6 +1,6 @@
 #pragma once
 /// \file
-/// The bench's run sequence (thesis ch. IV; beaglebone.md §4), backend-independent: it gets
+/// The bench's run sequence (thesis ch. IV; docs/board.md §4), backend-independent: it gets
 /// hal objects (PWM channels, quadrature counters, an I2C bus, a clock) from the Linux, the
 /// fake-sysfs or the simulated backend and runs the same code on each.
 ///

@@ -6,7 +6,7 @@
 /// the sim backend simulates) plus the bench's own tables:
 ///
 /// ```toml
-/// [pins]                        # beaglebone.md §1a
+/// [pins]                        # docs/board.md §2
 /// esc_epwmss = "48302000"       # EHRPWM1: ESC 1 on P9_14 (A), ESC 2 on P9_16 (B)
 /// esc_channels = [0, 1]         # 0 = A, 1 = B
 /// servo_epwmss = "48304000"     # EHRPWM2: servo 1 on P8_19 (A), servo 2 on P8_13 (B)
@@ -88,7 +88,7 @@ struct PwmPinConfig {
 /// Which eQEP driver the kernel has.
 enum class EqepDriver : std::uint8_t { Counter, Legacy };
 
-/// The pin and device plan (beaglebone.md §1a).
+/// The pin and device plan (docs/board.md §2).
 struct PinConfig {
   std::array<PwmPinConfig, 2> esc{{{"48302000", 0}, {"48302000", 1}}};
   std::array<PwmPinConfig, 2> servo{{{"48304000", 0}, {"48304000", 1}}};

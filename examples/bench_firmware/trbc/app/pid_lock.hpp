@@ -1,7 +1,7 @@
 #pragma once
 /// \file
-/// A lock file so that two firmware instances never drive the same outputs (beaglebone.md
-/// §1e, process hygiene): an exclusive, non-blocking flock(2) on the file, which then holds
+/// A lock file so that two firmware instances never drive the same outputs (docs/board.md
+/// §4, one instance only): an exclusive, non-blocking flock(2) on the file, which then holds
 /// the owner's PID. The kernel drops the lock when the process ends, however it ends (also
 /// on SIGKILL or a crash), so a stale file never blocks a new run. A second instance is
 /// refused with a message naming the file and the holder's PID. Design time.

@@ -1,6 +1,6 @@
 #pragma once
 /// \file
-/// Real-time set-up of the process before the loop (beaglebone.md §1e): SCHED_FIFO at a given
+/// Real-time set-up of the process before the loop (docs/board.md §4): SCHED_FIFO at a given
 /// priority and mlockall(MCL_CURRENT | MCL_FUTURE) with a pre-faulted stack. Each is applied
 /// when permitted; without the privilege (EPERM: not root, no CAP_SYS_NICE / RLIMIT_RTPRIO or
 /// RLIMIT_MEMLOCK; also under qemu-arm in CI) the result carries a warning and the run

@@ -2,7 +2,7 @@
 /// \file
 /// Absolute-deadline pacing of the control loop on a hal::Clock (CLOCK_MONOTONIC with
 /// clock_nanosleep(TIMER_ABSTIME) on the board, the virtual clock in simulation), with the
-/// deadline accounting of beaglebone.md §1e: per-iteration compute time and wake latency,
+/// deadline accounting of docs/board.md §4: per-iteration compute time and wake latency,
 /// deadline misses, periods skipped, and their extremes.
 ///
 /// Deadlines are d_k = t0 + k Ts on a fixed grid: an iteration's compute time never shifts the

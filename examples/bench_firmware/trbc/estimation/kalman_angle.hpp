@@ -1,7 +1,7 @@
 #pragma once
 /// \file
 /// `KalmanAngle`: the two-state (angle, gyro bias) Kalman filter that fuses a gyro rate with an
-/// accelerometer angle, re-derived from its model (reference/beaglebone.md §3; the equations
+/// accelerometer angle, re-derived from its model (docs/board.md §3; the equations
 /// below are this file's own derivation, in radians).
 ///
 /// Model, per step of dt [s]: θₖ = θₖ₋₁ + dt (ωₖ − bₖ₋₁) + w_θ, bₖ = bₖ₋₁ + w_b; measurement

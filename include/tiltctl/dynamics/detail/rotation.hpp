@@ -30,7 +30,7 @@ Matrix<Scalar, 3, 3> axis_rotation(const Vector<Scalar, 3>& e, Scalar q) noexcep
   return R;
 }
 
-/// Rz(psi), the rotation about body z (dynamics.md §2.1).
+/// Rz(psi), the rotation about body z (docs/model.md §2.1).
 template <class Scalar>
 Matrix<Scalar, 3, 3> rotation_z(Scalar psi) noexcept {
   return axis_rotation(Vector<Scalar, 3>::UnitZ().eval(), psi);
