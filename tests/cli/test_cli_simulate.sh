@@ -20,13 +20,13 @@ assert '"$2" "$tmp.out" "$csv_file" 2>/dev/null; echo $?)
 }
 out=$tmp.dir
 
-# 0: a 2 s run of the §8.5.2 controller: the API.md keys, in order, with their types.
+# 0: a 2 s run of the §8.5.2 controller: the documented keys, in order, with their types.
 "$exe" simulate "$data/sim_short.toml" --json --out "$out" >"$tmp.out" 2>"$tmp.err"; rc=$?
 check "sim_short exits 0" $([ $rc -eq 0 ]; echo $?)
 check "stderr empty" $([ ! -s "$tmp.err" ]; echo $?)
 check "one line of JSON" $([ "$(wc -l <"$tmp.out")" -eq 1 ] && grep -q '^{.*}$' "$tmp.out"; echo $?)
 csv_file=$out/sim_short.csv
-pycheck "the API.md keys first, in order" 'list(d)[:8]==["experiment","samples","rms_error","settled","tilt_command_range","max_constraint_violation","qp_failures","step_time_us"]'
+pycheck "the fixed keys first, in order" 'list(d)[:8]==["experiment","samples","rms_error","settled","tilt_command_range","max_constraint_violation","qp_failures","step_time_us"]'
 pycheck "experiment and samples" 'd["experiment"]=="sim_short" and d["samples"]==100 and type(d["samples"]) is int'
 pycheck "rms_error: theta1, theta2 >= 0" 'set(d["rms_error"])=={"theta1","theta2"} and all(isinstance(v,float) and v>=0 for v in d["rms_error"].values())'
 pycheck "settled is a boolean" 'type(d["settled"]) is bool'
@@ -120,7 +120,7 @@ check "divergent loop: one line on stderr naming file, state and envelope" $([ "
 import json, sys
 def no(c): raise ValueError(c)
 json.load(open(sys.argv[1]), parse_constant=no)' "$tmp.out" 2>/dev/null; echo $?)
-pycheck "divergent loop: diverged, not settled, the API.md keys kept" 'd["diverged"] is True and d["settled"] is False and list(d)[:8]==["experiment","samples","rms_error","settled","max_constraint_violation","qp_failures","step_time_us","planned_samples"]'
+pycheck "divergent loop: diverged, not settled, the documented keys kept" 'd["diverged"] is True and d["settled"] is False and list(d)[:8]==["experiment","samples","rms_error","settled","max_constraint_violation","qp_failures","step_time_us","planned_samples"]'
 pycheck "divergent loop: theta4 outside +-90 deg, early, before any overflow" 'd["divergence"]["reason"]=="envelope" and d["divergence"]["state"]=="theta4" and math.pi/2<abs(d["divergence"]["value"])<math.pi and d["divergence"]["bounds"]==[-math.pi/2,math.pi/2] and 0<d["samples"]<d["planned_samples"]==100'
 pycheck "divergent loop: t is the end of the last sample run" 'abs(d["divergence"]["t"]-0.02*d["samples"])<1e-12'
 pycheck "divergent loop: the CSV holds the samples run, all inside the envelope" 'len(rows)==d["samples"] and all(abs(float(r["theta4_deg"]))<=90 for r in rows) and max(abs(float(r["theta4_deg"])) for r in rows)>30'
