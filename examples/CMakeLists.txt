@@ -22,3 +22,12 @@ endif()
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench_firmware/CMakeLists.txt)
   add_subdirectory(bench_firmware)
 endif()
+
+# Every reader of the tools refuses FIFOs, devices and over-cap files within a second
+# (tests/cli/test_cli_untrusted_files.sh; it needs both programs).
+if(TILTCTL_BUILD_TESTS AND TARGET tiltctl_cli AND TARGET trbc_bench)
+  add_test(NAME cli:untrusted_files
+    COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/../tests/cli/test_cli_untrusted_files.sh
+            $<TARGET_FILE:tiltctl_cli> $<TARGET_FILE:trbc_bench>
+            ${CMAKE_CURRENT_SOURCE_DIR}/bench_firmware/config)
+endif()

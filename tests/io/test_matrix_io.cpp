@@ -121,7 +121,9 @@ TEMPLATE_TEST_CASE("format/parse round trip is bit-exact", "[io][matrix_io]", fl
     for (int trial = 0; trial < 40; ++trial) {
       MatrixX<Scalar> M(5, 9);
       for (Eigen::Index k = 0; k < M.size(); ++k) M.data()[k] = random_bits<Scalar>(rng);
-      const auto back = parse_matrix<Scalar>(format_matrix(M, "random bits"));
+      MatrixReadOptions any;
+      any.allow_non_finite = true;  // the bits include inf and NaN
+      const auto back = parse_matrix<Scalar>(format_matrix(M, "random bits"), "<string>", any);
       REQUIRE(back.ok());
       CHECK(same_matrix(M, back.value()));
     }
@@ -137,7 +139,16 @@ TEMPLATE_TEST_CASE("format/parse round trip is bit-exact", "[io][matrix_io]", fl
       const std::string path = dir.file("special.txt");
       const auto w = write_matrix(path, *m, "special values\nsecond comment line");
       REQUIRE(w.ok());
-      const auto back = read_matrix<Scalar>(path, m->rows(), m->cols());
+      // read_matrix refuses the inf and NaN entries by default, and reads them when allowed.
+      const auto strict = read_matrix<Scalar>(path, m->rows(), m->cols());
+      CHECK_FALSE(strict.ok());
+      CHECK(std::string(strict.message()).find(": expected a finite number, found ") !=
+            std::string::npos);
+      MatrixReadOptions any;
+      any.expected_rows = m->rows();
+      any.expected_cols = m->cols();
+      any.allow_non_finite = true;
+      const auto back = read_matrix<Scalar>(path, any);
       REQUIRE(back.ok());
       CHECK(same_matrix(*m, back.value()));
       CHECK(std::signbit(back.value()(1 % m->rows(), 1 % m->cols())));  // -0 stays -0
@@ -201,7 +212,9 @@ TEST_CASE("parse_matrix accepts the C number forms, comments, blank lines and CR
     CHECK(m(0, 7) == std::numeric_limits<double>::denorm_min());
   }
   SECTION("inf and nan in any case") {
-    const auto r = parse_matrix("inf -INF +Inf Infinity nan NaN -nan NAN(123)");
+    MatrixReadOptions any;
+    any.allow_non_finite = true;
+    const auto r = parse_matrix("inf -INF +Inf Infinity nan NaN -nan NAN(123)", "<string>", any);
     REQUIRE(r.ok());
     const MatrixX<double>& m = r.value();
     CHECK(m(0, 0) == std::numeric_limits<double>::infinity());
@@ -266,13 +279,17 @@ TEMPLATE_TEST_CASE("parse_matrix errors name the source, line, column and field"
       CHECK(message("1e-46") == "gains.txt:1:1: number \"1e-46\" is out of range for float");
     }
   }
-  SECTION("non-finite entries when the caller forbids them") {
-    MatrixReadOptions finite;
-    finite.allow_non_finite = false;
-    CHECK(message("1 2\n3 nan", finite) ==
-          "gains.txt:2:3: expected a finite number, found \"nan\"");
-    CHECK(message("-inf", finite) == "gains.txt:1:1: expected a finite number, found \"-inf\"");
-    CHECK(message("1 2\n3 4", finite).empty());
+  SECTION("non-finite entries are refused unless the caller allows them") {
+    CHECK(message("1 2\n3 nan") == "gains.txt:2:3: expected a finite number, found \"nan\"");
+    CHECK(message("-inf") == "gains.txt:1:1: expected a finite number, found \"-inf\"");
+    CHECK(message("1 Infinity") ==
+          "gains.txt:1:3: expected a finite number, found \"Infinity\"");
+    CHECK(message("1 2\n3 4").empty());
+    CHECK(parse_matrix<Scalar>("1 nan", "gains.txt", 1, 2).status() == Status::InvalidArgument);
+    MatrixReadOptions any;
+    any.allow_non_finite = true;
+    CHECK(message("1 2\n3 nan", any).empty());
+    CHECK(message("-inf", any).empty());
   }
   SECTION("ragged rows") {
     CHECK(message("# 2 columns\n1 2\n3 4\n5 6 7\n") ==
@@ -323,7 +340,8 @@ TEST_CASE("read_matrix / write_matrix file errors", "[io][matrix_io]") {
   SECTION("a directory") {
     const auto r = read_matrix(dir.path.string());
     CHECK(r.status() == Status::InvalidArgument);
-    CHECK(std::string(r.message()) == dir.path.string() + ": cannot read file (Is a directory)");
+    CHECK(std::string(r.message()) ==
+          dir.path.string() + ": not a regular file (a directory); give a regular file");
   }
   SECTION("parse errors name the path") {
     const std::string path = dir.file("gains.txt");

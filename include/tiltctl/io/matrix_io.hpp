@@ -10,8 +10,10 @@
 ///   entries as the first;
 /// - `#` starts a comment to the end of the line; blank and comment-only lines are ignored;
 ///   LF and CRLF line ends both work;
-/// - entries are numbers in any C format (`1`, `-2.5e-3`, `.5`, `0x1.8p3`), and `inf`, `-inf`,
-///   `nan` in any case. A literal too large for the scalar type (`1e999`), or so small that it
+/// - entries are numbers in any C format (`1`, `-2.5e-3`, `.5`, `0x1.8p3`); `inf`, `-inf` and
+///   `nan` (any case) are refused unless `MatrixReadOptions::allow_non_finite` is set (a gain
+///   or model matrix with them is never meant; `write_matrix` writes them, so a round trip of
+///   such a matrix reads with the option). A literal too large for the scalar type (`1e999`), or so small that it
 ///   would round to zero (`1e-400`), is an error, never silently inf or 0; subnormals are fine;
 /// - an empty matrix (0×n, n×0) has no rows to write: `write_matrix` writes only comments
 ///   (including `# empty 0x3 matrix`), and a text without rows reads as an empty matrix only
@@ -21,12 +23,16 @@
 /// ```
 /// gains.txt:3:14: expected a number, found "0.5x"
 /// gains.txt:3:14: number "1e999" is out of range for double
-/// gains.txt:3:14: expected a finite number, found "nan"        (allow_non_finite = false)
+/// gains.txt:3:14: expected a finite number, found "nan"        (unless allow_non_finite)
 /// gains.txt:4: row has 3 entries but row 1 has 2
 /// gains.txt: expected 2x8 matrix, found 2x6
 /// gains.txt: no rows (the text is empty or holds only comments and blank lines)
 /// gains.txt: cannot open file (No such file or directory)
+/// fifo: not a regular file (a FIFO); give a regular file
+/// big.txt: 80 MiB is above the 64 MiB cap for matrix files
 /// ```
+/// Files are read through `detail::read_text_file` with `kMatrixFileLimit` (64 MiB, regular
+/// files only; io/detail/untrusted_file.hpp).
 ///
 /// Design-time code: allocates, never throws, never prints.
 
@@ -51,7 +57,7 @@ namespace tiltctl::io {
 struct MatrixReadOptions {
   Eigen::Index expected_rows = -1;  ///< required number of rows; -1: any
   Eigen::Index expected_cols = -1;  ///< required number of columns; -1: any
-  bool allow_non_finite = true;     ///< false: `inf` and `nan` entries are errors
+  bool allow_non_finite = false;    ///< true: `inf` and `nan` entries are accepted
 };
 
 namespace detail {
@@ -94,7 +100,8 @@ inline void append_comment(std::string& out, const std::string& comment) {
 ///         its decimal text to Scalar.
 /// \param[in] text    the file contents
 /// \param[in] source  the name messages start with (a file name, or "<string>")
-/// \param[in] options expected size (-1: any) and whether `inf`/`nan` are allowed
+/// \param[in] options expected size (-1: any) and whether `inf`/`nan` are allowed (default:
+///                    refused)
 /// \return the matrix, or `Status::InvalidArgument` with a message naming source, line,
 ///         column and the offending field.
 template <class Scalar = double>
@@ -175,9 +182,9 @@ Result<MatrixX<Scalar>> parse_matrix(std::string_view text, const std::string& s
 /// \return the matrix, or `Status::InvalidArgument` (unreadable file, or as `parse_matrix`).
 template <class Scalar = double>
 Result<MatrixX<Scalar>> read_matrix(const std::string& path, const MatrixReadOptions& options) {
-  const Result<std::string> text = detail::read_text_file(path);
+  const Result<std::string> text = detail::read_text_file(path, kMatrixFileLimit);
   if (!text.ok()) return tiltctl::detail::forward_failure<MatrixX<Scalar>>(text);
-  return parse_matrix<Scalar>(text.value(), path, options);
+  return parse_matrix<Scalar>(text.value(), detail::escape_unsafe(path), options);
 }
 
 /// \brief Reads a matrix file, optionally of a required size (-1: any).

@@ -289,9 +289,9 @@ Result<QpProblem<Scalar>> parse_qp(std::string_view text, const std::string& sou
 /// Reads a `.qp` file (messages name `path`).
 template <class Scalar = double>
 Result<QpProblem<Scalar>> read_qp(const std::string& path) {
-  Result<std::string> text = detail::read_text_file(path);
+  Result<std::string> text = detail::read_text_file(path, kQpFileLimit);
   if (!text.ok()) return Result<QpProblem<Scalar>>::failure(text.status(), text.message());
-  return parse_qp<Scalar>(text.value(), path);
+  return parse_qp<Scalar>(text.value(), detail::escape_unsafe(path));
 }
 
 /// Parses the text of a `.qps` file (a sequence sharing H and A).
@@ -323,9 +323,9 @@ Result<QpSequence<Scalar>> parse_qps(std::string_view text, const std::string& s
 /// Reads a `.qps` file (messages name `path`).
 template <class Scalar = double>
 Result<QpSequence<Scalar>> read_qps(const std::string& path) {
-  Result<std::string> text = detail::read_text_file(path);
+  Result<std::string> text = detail::read_text_file(path, kQpFileLimit);
   if (!text.ok()) return Result<QpSequence<Scalar>>::failure(text.status(), text.message());
-  return parse_qps<Scalar>(text.value(), path);
+  return parse_qps<Scalar>(text.value(), detail::escape_unsafe(path));
 }
 
 }  // namespace tiltctl::io

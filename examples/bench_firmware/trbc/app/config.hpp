@@ -63,6 +63,7 @@
 /// like the tiltctl tool's. Design time: allocates, never throws, never prints.
 #include <array>
 #include <cmath>
+#include <cstddef>
 #include <cstdint>
 #include <string>
 #include <string_view>
@@ -175,7 +176,13 @@ struct FirmwareConfig {
 inline tiltctl::Result<FirmwareConfig> parse_firmware_config(std::string_view text,
                                                              std::string_view file_name);
 
-/// Reads and parses the file at `path`. Design time.
+/// Configuration files: regular files of at most 1 MiB (tiltctl/io/detail/untrusted_file.hpp);
+/// the [gains] matrix files are read as matrix files (64 MiB cap, finite entries).
+inline constexpr tiltctl::io::FileLimit kFirmwareConfigLimit{std::size_t{1} << 20,
+                                                            "configuration files"};
+
+/// Reads and parses the file at `path` (a regular file within kFirmwareConfigLimit). Design
+/// time.
 inline tiltctl::Result<FirmwareConfig> read_firmware_config(const std::string& path);
 
 // ---------------------------------------------------------------------------------------------
@@ -547,7 +554,8 @@ inline std::string directory_of(std::string_view path) {
 inline tiltctl::Result<FirmwareConfig> parse_firmware_config(std::string_view text,
                                                              std::string_view file_name) {
   using Out = tiltctl::Result<FirmwareConfig>;
-  const std::string source(file_name);
+  // Messages show the name escaped; gain paths are taken from the directory of `file_name`.
+  const std::string source = tiltctl::io::detail::escape_unsafe(file_name);
   auto bad = [](const std::string& m) {
     return Out::failure(tiltctl::Status::InvalidArgument, m);
   };
@@ -586,7 +594,8 @@ inline tiltctl::Result<FirmwareConfig> parse_firmware_config(std::string_view te
 }
 
 inline tiltctl::Result<FirmwareConfig> read_firmware_config(const std::string& path) {
-  const tiltctl::Result<std::string> text = tiltctl::io::detail::read_text_file(path);
+  const tiltctl::Result<std::string> text =
+      tiltctl::io::detail::read_text_file(path, kFirmwareConfigLimit);
   if (!text.ok()) return tiltctl::detail::forward_failure<FirmwareConfig>(text);
   return parse_firmware_config(text.value(), path);
 }

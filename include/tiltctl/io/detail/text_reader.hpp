@@ -12,14 +12,14 @@
 /// - messages are `source:line:column: what` for a token, `source:line: what` for a line and
 ///   `source: what` for the whole text, with the offending token quoted and escaped.
 ///
+/// Files reach the readers through `read_text_file` (untrusted_file.hpp): regular files only,
+/// within a size cap per kind of file.
+///
 /// Design-time code: it may allocate (error messages, token vectors).
 
-#include <cerrno>
 #include <charconv>
 #include <cmath>
 #include <cstddef>
-#include <cstdio>
-#include <cstring>
 #include <limits>
 #include <string>
 #include <string_view>
@@ -28,6 +28,7 @@
 #include <vector>
 
 #include "tiltctl/core/result.hpp"
+#include "tiltctl/io/detail/untrusted_file.hpp"  // read_text_file: every reader opens files there
 
 namespace tiltctl::io::detail {
 
@@ -242,34 +243,6 @@ void append_number(std::string& out, Scalar value) {
       std::to_chars(buf, buf + sizeof buf, value, std::chars_format::general,
                     std::numeric_limits<Scalar>::max_digits10);
   out.append(buf, r.ptr);
-}
-
-/// The whole contents of the file at `path`, read in binary mode (so `\r` bytes reach the
-/// reader, which treats them as separators). Fails with `Status::InvalidArgument` and
-/// `path: cannot open file (No such file or directory)` or `path: cannot read file (...)`.
-inline Result<std::string> read_text_file(const std::string& path) {
-  std::FILE* file = std::fopen(path.c_str(), "rb");
-  if (file == nullptr) {
-    const int err = errno;
-    return Result<std::string>::failure(Status::InvalidArgument,
-                                        path + ": cannot open file (" + std::strerror(err) + ")");
-  }
-  std::string contents;
-  char buf[65536];
-  for (;;) {
-    const std::size_t n = std::fread(buf, 1, sizeof buf, file);
-    contents.append(buf, n);
-    if (n < sizeof buf) break;
-  }
-  // fopen succeeds on a directory on Linux; the read then fails with EISDIR.
-  const int err = errno;
-  const bool failed = std::ferror(file) != 0;
-  std::fclose(file);
-  if (failed) {
-    return Result<std::string>::failure(Status::InvalidArgument,
-                                        path + ": cannot read file (" + std::strerror(err) + ")");
-  }
-  return contents;
 }
 
 }  // namespace tiltctl::io::detail
