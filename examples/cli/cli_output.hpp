@@ -15,6 +15,7 @@
 
 #include <unistd.h>
 
+#include <tiltctl/io/detail/display_text.hpp>
 #include <tiltctl/io/detail/quoted_string.hpp>
 
 namespace tiltctl_cli {
@@ -48,8 +49,16 @@ inline std::string csv_field(const std::string& s) {
   return quote_doubling(s, '"');
 }
 
-/// `s` as a gnuplot single-quoted string ('' stands for ').
-inline std::string gnuplot_quote(const std::string& s) { return quote_doubling(s, '\''); }
+/// `s` as a gnuplot single-quoted string ('' stands for '), its unsafe characters escaped
+/// first (io/detail/display_text.hpp): a line break would end the string and run the rest of
+/// the line as gnuplot commands (`system(...)`). The readers already refuse names with them;
+/// this keeps every other string (paths, titles) from doing so too.
+inline std::string gnuplot_quote(const std::string& s) {
+  return quote_doubling(tiltctl::io::detail::escape_unsafe(s), '\'');
+}
+
+/// `s` safe to print on the terminal (unsafe characters escaped, as in gnuplot_quote).
+inline std::string printable(const std::string& s) { return tiltctl::io::detail::escape_unsafe(s); }
 
 /// `s` in single quotes for /bin/sh.
 inline std::string shell_quote(const std::string& s) {

@@ -67,7 +67,7 @@ std::string tilt_matrix(const tiltctl::Vehicle<double, Nr>& v, const VehicleOpti
       double x = 0.0;
       if (tiltctl::io::detail::parse_number(item, x) != tiltctl::io::detail::NumberStatus::Ok ||
           !std::isfinite(x)) {
-        return opt.file + ": --tilt: entry " + std::to_string(k) + " " +
+        return printable(opt.file) + ": --tilt: entry " + std::to_string(k) + " " +
                tiltctl::io::detail::quote(item) + " is not a finite number [rad]";
       }
       values.push_back(x);
@@ -75,7 +75,7 @@ std::string tilt_matrix(const tiltctl::Vehicle<double, Nr>& v, const VehicleOpti
       rest.remove_prefix(comma + 1);
     }
     if (static_cast<int>(values.size()) != v.num_tilt_joints()) {
-      return opt.file + ": --tilt: expected " + std::to_string(v.num_tilt_joints()) +
+      return printable(opt.file) + ": --tilt: expected " + std::to_string(v.num_tilt_joints()) +
              " values (one per [[rotor.tilt]], in file order), found " +
              std::to_string(values.size());
     }
@@ -94,7 +94,7 @@ std::string tilt_matrix(const tiltctl::Vehicle<double, Nr>& v, const VehicleOpti
         return tiltctl::detail::format(
             "%s: key \"rotor[%d].tilt[%d]\": --tilt entry %zu = %g rad is outside [min, max] = "
             "[%g, %g]",
-            opt.file.c_str(), i + 1, j + 1, k, x, t.q_min, t.q_max);
+            printable(opt.file).c_str(), i + 1, j + 1, k, x, t.q_min, t.q_max);
       }
       q(i, j) = x;
     }
@@ -275,7 +275,8 @@ int report_vehicle(const tiltctl::Vehicle<double, Nr>& v, const std::string& nam
     std::fputs(out.c_str(), stdout);
   } else {
     std::printf("vehicle:   %s (%s), %d rotors, %d tilt joints, mass %g kg, output frame %s\n",
-                name.c_str(), opt.file.c_str(), Nr, v.num_tilt_joints(), v.mass, opt.frame.c_str());
+                printable(name).c_str(), printable(opt.file).c_str(), Nr, v.num_tilt_joints(),
+                v.mass, opt.frame.c_str());
     std::printf("tilt:     ");
     for (int i = 0; i < Nr; ++i) {
       for (int j = 0; j < v.rotors[static_cast<std::size_t>(i)].num_joints; ++j) {
@@ -323,12 +324,19 @@ int report_vehicle(const tiltctl::Vehicle<double, Nr>& v, const std::string& nam
       std::fprintf(stderr, "tiltctl vehicle: --plot: %s\n", err.c_str());
       return kExitFailure;
     }
-    if (!opt.json) std::printf("plot:      %s\n", opt.plot.c_str());
+    if (!opt.json) std::printf("plot:      %s\n", opt.plot.c_str());  // checked in run_vehicle
   }
   return feasible ? kExitOk : kExitFailure;
 }
 
 int run_vehicle(const VehicleOptions& opt) {
+  // The PNG path goes into the gnuplot script (`set output '...'`), where gnuplot_quote would
+  // escape a control character, i.e. write another file: refuse it instead.
+  if (opt.plot != printable(opt.plot)) {
+    std::fprintf(stderr, "tiltctl vehicle: --plot %s: the path has control characters\n",
+                 printable(opt.plot).c_str());
+    return kExitBadInput;
+  }
   const auto file = tiltctl::io::read_vehicle_file<double>(opt.file);
   if (!file.ok()) {
     std::fprintf(stderr, "tiltctl vehicle: %s\n", file.message());
@@ -343,7 +351,7 @@ int run_vehicle(const VehicleOptions& opt) {
   const auto rc = tiltctl::io::visit_vehicle<kMaxRotors>(
       d, [&](const auto& v) { return report_vehicle(v, name, opt); });
   if (!rc.ok()) {
-    std::fprintf(stderr, "tiltctl vehicle: %s: key \"rotor\": %s\n", opt.file.c_str(),
+    std::fprintf(stderr, "tiltctl vehicle: %s: key \"rotor\": %s\n", printable(opt.file).c_str(),
                  rc.message());
     return kExitBadInput;
   }

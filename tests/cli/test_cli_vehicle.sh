@@ -60,8 +60,8 @@ bad() {  # bad FILE EXPECTED-MESSAGE-PREFIX (after "tiltctl vehicle: DATA/")
   check "$1 message is one line, stdout empty" $([ "$(wc -l <"$tmp.err")" -eq 1 ] && [ ! -s "$tmp.out" ]; echo $?)
 }
 bad bad_missing_mass.toml 'bad_missing_mass.toml:2:1: key "vehicle.mass": missing'
-bad bad_mass.toml 'bad_mass.toml:3:8: key "vehicle.mass": value -1.5 must be > 0'
-bad bad_inertia.toml 'bad_inertia.toml:4:11: key "vehicle.inertia": is not positive definite'
+bad bad_mass.toml 'bad_mass.toml:3:8: key "vehicle.mass": mass = -1.5 kg is outside [0.001, 10000] kg'
+bad bad_inertia.toml 'bad_inertia.toml:4:11: key "vehicle.inertia": inertia J is not positive definite'
 bad bad_axis.toml 'bad_axis.toml:12:10: key "rotor[1].tilt[1].axis": has zero length'
 bad bad_limits.toml 'bad_limits.toml:13:9: key "rotor[1].tilt[1].min": min = 0.6 > max = -0.6'
 bad bad_unknown_key.toml 'bad_unknown_key.toml:14:3: key "rotor[1].tilt[1].maxx": unknown key'
@@ -94,6 +94,43 @@ else
 fi
 PATH=/nonexistent "$exe" vehicle "$data/dual_axis_quad.toml" --plot "$tmp.png" >"$tmp.out" 2>"$tmp.err"; rc=$?
 check "--plot without gnuplot exits 1" $([ $rc -eq 1 ] && grep -q 'gnuplot not found' "$tmp.err"; echo $?)
+
+# Files are untrusted. A name with a line break would end gnuplot's title string and run the
+# next line (system(...)): it is refused (exit 2), nothing runs, nothing is plotted.
+dir=$(mktemp -d "${TMPDIR:-/tmp}/tiltctl_vehicle_test.XXXXXX")
+exe_abs=$(cd "$(dirname "$exe")" && pwd)/$(basename "$exe")  # the plots run inside $dir
+body=$(sed -n '/^mass/,$p' "$data/dual_axis_quad.toml")
+cat >"$dir/inject.toml" <<'EOF'
+[vehicle]
+name = "quad'\nsystem(\"touch MARKER\")\n#"
+EOF
+echo "$body" >>"$dir/inject.toml"
+(cd "$dir" && "$exe_abs" vehicle inject.toml --plot inject.png >"$tmp.out" 2>"$tmp.err"); rc=$?
+check "a name with a line break exits 2" $([ $rc -eq 2 ]; echo $?)
+check "... naming the key and the rule" $(grep -qF 'inject.toml:2:8: key "vehicle.name": has a line break (\x0a) at byte 6; give one line of printable text' "$tmp.err"; echo $?)
+check "... and runs nothing" $([ ! -e "$dir/MARKER" ] && [ ! -e "$dir/inject.png" ]; echo $?)
+# The same name without the line breaks is one line of text: it plots, and runs nothing (the
+# quote in it is doubled for gnuplot).
+sed 's/\\n/ /g' "$dir/inject.toml" >"$dir/quoted.toml"
+check "the one-line name still holds system(...)" $(grep -qF 'name = "quad'"'"' system(\"touch MARKER\") #"' "$dir/quoted.toml"; echo $?)
+if command -v gnuplot >/dev/null 2>&1; then
+  (cd "$dir" && "$exe_abs" vehicle quoted.toml --plot quoted.png >"$tmp.out" 2>"$tmp.err"); rc=$?
+  check "a name with quotes plots (exit 0)" $([ $rc -eq 0 ] && [ -s "$dir/quoted.png" ]; echo $?)
+  check "... and runs nothing" $([ ! -e "$dir/MARKER" ]; echo $?)
+fi
+# Control characters from a file never reach the terminal raw: an ESC in a name is refused and
+# escaped in the message; an ESC, a BEL and a CR in a (quoted) key are escaped in "unknown key".
+raw_control=$(printf '[\001-\010\013-\037\177]')
+printf '[vehicle]\nname = "red\\u001b[31mtext"\n%s\n' "$body" >"$dir/esc_name.toml"
+"$exe" vehicle "$dir/esc_name.toml" >"$tmp.out" 2>"$tmp.err"; rc=$?
+check "an ESC in the name exits 2" $([ $rc -eq 2 ] && grep -qF 'key "vehicle.name": has a control character (\x1b) at byte 4' "$tmp.err"; echo $?)
+check "... the message has no raw control character" $(! LC_ALL=C grep -q "$raw_control" "$tmp.err"; echo $?)
+printf '[vehicle]\n"\\u001b]0;pwned\\u0007\\r" = 1\n%s\n' "$body" >"$dir/esc_key.toml"
+"$exe" vehicle "$dir/esc_key.toml" >"$tmp.out" 2>"$tmp.err"; rc=$?
+check "an ESC/BEL/CR key exits 2, escaped" $([ $rc -eq 2 ] && grep -qF 'key "vehicle.\x1b]0;pwned\x07\x0d": unknown key' "$tmp.err"; echo $?)
+check "... the message has no raw control character" $(! LC_ALL=C grep -q "$raw_control" "$tmp.err"; echo $?)
+check "... and is one line" $([ "$(wc -l <"$tmp.err")" -eq 1 ]; echo $?)
+rm -rf "$dir"
 
 # --help
 "$exe" vehicle --help >"$tmp.out" 2>&1; rc=$?

@@ -207,7 +207,7 @@ inertia = [0.01, 0.02, 0.03]  # the diagonal
 position = [0.1, 0.0, 0.0]
 spin = -1
 kf = 1e-5
-km = 0
+km = 1.6e-7
   [[rotor.tilt]]
   axis = [0, 2, 0]
   min = -1
@@ -257,8 +257,8 @@ TEST_CASE("vehicle files: bad files name file, line, column and key", "[io][vehi
   };
   const Case cases[] = {
       {"bad_missing_mass.toml", "bad_missing_mass.toml:2:1: key \"vehicle.mass\": missing"},
-      {"bad_mass.toml", "bad_mass.toml:3:8: key \"vehicle.mass\": value -1.5 must be > 0 [kg]"},
-      {"bad_inertia.toml", "bad_inertia.toml:4:11: key \"vehicle.inertia\": is not positive definite"},
+      {"bad_mass.toml", "bad_mass.toml:3:8: key \"vehicle.mass\": mass = -1.5 kg is outside [0.001, 10000] kg"},
+      {"bad_inertia.toml", "bad_inertia.toml:4:11: key \"vehicle.inertia\": inertia J is not positive definite"},
       {"bad_axis.toml", "bad_axis.toml:12:10: key \"rotor[1].tilt[1].axis\": has zero length"},
       {"bad_limits.toml", "bad_limits.toml:13:9: key \"rotor[1].tilt[1].min\": min = 0.6 > max = -0.6"},
       {"bad_unknown_key.toml", "bad_unknown_key.toml:14:3: key \"rotor[1].tilt[1].maxx\": unknown key"},
@@ -288,7 +288,7 @@ TEST_CASE("vehicle files: bad files name file, line, column and key", "[io][vehi
 
 TEST_CASE("vehicle files: every check of the reader, located", "[io][vehicle_file]") {
   const std::string head = "[vehicle]\nmass = 1\ninertia = [1, 1, 1]\n";
-  const std::string rotor = "[[rotor]]\nposition = [1, 0, 0]\nspin = 1\nkf = 1\nkm = 0\n";
+  const std::string rotor = "[[rotor]]\nposition = [1, 0, 0]\nspin = 1\nkf = 1\nkm = 0.02\n";
   struct Case {
     std::string text;
     const char* expected;
@@ -306,23 +306,23 @@ TEST_CASE("vehicle files: every check of the reader, located", "[io][vehicle_fil
       {"[vehicle]\nmass = 1\ninertia = [[1,0,0],[0,1],[0,0,1]]\n",
        "t.toml:3:20: key \"vehicle.inertia[2]\": expected an array of 3 numbers, found 2 entries"},
       {"[vehicle]\nmass = 1\ninertia = [[1,0.5,0],[0,1,0],[0,0,1]]\n",
-       "t.toml:3:11: key \"vehicle.inertia\": is not symmetric: entry (1,2) = 0.5 but (2,1) = 0"},
+       "t.toml:3:11: key \"vehicle.inertia\": inertia J is not symmetric (|J - J'| = 0.5)"},
       {"[vehicle]\nmass = 1\ninertia = [1, \"a\", 1]\n",
        "t.toml:3:15: key \"vehicle.inertia[2]\": expected a number, found a string"},
-      {head + "gravity = -9.81\n" + rotor, "t.toml:4:11: key \"vehicle.gravity\": value -9.81 must be >= 0"},
+      {head + "gravity = -9.81\n" + rotor, "t.toml:4:11: key \"vehicle.gravity\": gravity = -9.81 m/s^2 is outside [0, 100] m/s^2"},
       {head + "frame = 1\n" + rotor, "t.toml:4:9: key \"vehicle.frame\": expected a string, found an integer"},
       {"rotor = []\n" + head, "t.toml:2:1: key \"rotor\": no [[rotor]] tables"},
-      {head + "[[rotor]]\nspin = 1\nkf = 1\nkm = 0\n", "t.toml:4:1: key \"rotor[1].position\": missing"},
+      {head + "[[rotor]]\nspin = 1\nkf = 1\nkm = 0.02\n", "t.toml:4:1: key \"rotor[1].position\": missing"},
       {head + rotor + "axis = [0, 0, 0]\n", "t.toml:9:8: key \"rotor[1].axis\": has zero length"},
       {head + rotor + "mount_x = [0, 0, 3]\n", "t.toml:9:11: key \"rotor[1].mount_x\": is parallel"},
       {head + rotor + "spin = 1.0\n", "TOML syntax error"},  // duplicate key
-      {head + "[[rotor]]\nposition = [1, 0, 0]\nspin = 1.0\nkf = 1\nkm = 0\n",
+      {head + "[[rotor]]\nposition = [1, 0, 0]\nspin = 1.0\nkf = 1\nkm = 0.02\n",
        "t.toml:6:8: key \"rotor[1].spin\": expected an integer, found a float"},
-      {head + "[[rotor]]\nposition = [1, 0, 0]\nspin = 1\nkm = 0\n", "t.toml:4:1: key \"rotor[1].kf\": missing"},
-      {head + "[[rotor]]\nposition = [1, 0, 0]\nspin = 1\nkf = 0\nkm = 0\n",
+      {head + "[[rotor]]\nposition = [1, 0, 0]\nspin = 1\nkm = 0.02\n", "t.toml:4:1: key \"rotor[1].kf\": missing"},
+      {head + "[[rotor]]\nposition = [1, 0, 0]\nspin = 1\nkf = 0\nkm = 0.02\n",
        "t.toml:7:6: key \"rotor[1].kf\": value 0 must be > 0 [N s^2]"},
       {head + "[[rotor]]\nposition = [1, 0, 0]\nspin = 1\nkf = 1\nkm = -1\n",
-       "t.toml:8:6: key \"rotor[1].km\": value -1 must be >= 0 [N m s^2]"},
+       "t.toml:8:6: key \"rotor[1].km\": value -1 must be > 0 [N m s^2]"},
       {head + rotor + "rotor_inertia = -1\n", "t.toml:9:17: key \"rotor[1].rotor_inertia\": value -1 must be >= 0"},
       {head + rotor + "omega_max = 10\nomega_min = 20\n", "t.toml:9:13: key \"rotor[1].omega_max\": speed limits [20, 10]"},
       {head + rotor + "motor_tau = 0\n", "t.toml:9:13: key \"rotor[1].motor_tau\": value 0 must be > 0 [s]"},

@@ -6,9 +6,12 @@
 
 #include <array>
 #include <cmath>
+#include <cstddef>
+#include <initializer_list>
 #include <string>
 
 #include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
 #include <Eigen/LU>
 
 #include "tiltctl/core/result.hpp"
@@ -16,6 +19,24 @@
 #include "tiltctl/dynamics/rotor.hpp"
 
 namespace tiltctl {
+
+/// \name What make_vehicle accepts as a physical vehicle (the vehicle-file reader reports the
+/// same checks at the key). Finite values outside these ranges describe no multicopter and make
+/// the dynamics overflow or lose all precision (mass 1e-300, tilt limits of 1e6 rad).
+/// @{
+inline constexpr double kVehicleMassMin = 1e-3;         ///< [kg] a 1 g micro vehicle
+inline constexpr double kVehicleMassMax = 1e4;          ///< [kg] a 10 t heavy lifter
+inline constexpr double kVehicleGravityMax = 100.0;     ///< [m/s^2] (Earth 9.81, Jupiter 24.8)
+inline constexpr double kVehicleInertiaMin = 1e-9;      ///< [kg m^2] smallest principal moment
+inline constexpr double kVehicleInertiaMax = 1e5;       ///< [kg m^2] largest principal moment
+/// Relative slack of the triangle inequality J1 + J2 >= J3 of the principal moments (of the
+/// largest moment): a flat body meets it with equality, and measured or CAD values rounded to
+/// 3-4 digits may then miss it by a rounding error.
+inline constexpr double kVehicleInertiaTriangleSlack = 1e-3;
+inline constexpr double kRotorDistanceMax = 100.0;      ///< [m] from the CG to a rotor
+inline constexpr double kRotorSpacingMin = 1e-3;        ///< [m] between two rotors' positions
+inline constexpr double kTiltLimitMax = 3.14159265358979323846;  ///< [rad] |q_min|, |q_max|
+/// @}
 
 /// A multicopter with Nr rotors: the design product the run-time dynamics read.
 ///
@@ -58,11 +79,79 @@ namespace detail {
 
 inline bool vehicle_finite(double x) { return std::isfinite(x); }
 
+/// "" when `mass` [kg] is in [kVehicleMassMin, kVehicleMassMax], else what to fix.
+inline std::string check_vehicle_mass(double mass) {
+  if (vehicle_finite(mass) && mass >= kVehicleMassMin && mass <= kVehicleMassMax) return {};
+  return format("mass = %g kg is outside [%g, %g] kg", mass, kVehicleMassMin, kVehicleMassMax);
+}
+
+/// "" when `gravity` [m/s^2] is in [0, kVehicleGravityMax], else what to fix.
+inline std::string check_vehicle_gravity(double gravity) {
+  if (vehicle_finite(gravity) && gravity >= 0.0 && gravity <= kVehicleGravityMax) return {};
+  return format("gravity = %g m/s^2 is outside [0, %g] m/s^2", gravity, kVehicleGravityMax);
+}
+
+/// "" when J [kg m^2] is a rigid body's inertia: finite, symmetric, with principal moments
+/// J1 <= J2 <= J3 in [kVehicleInertiaMin, kVehicleInertiaMax] (so positive definite) and
+/// J1 + J2 >= J3 (each moment is an integral of squared distances to two axes, r_y^2 + r_z^2
+/// etc., so any two add up to at least the third), up to kVehicleInertiaTriangleSlack.
+template <class Scalar>
+std::string check_vehicle_inertia(const Matrix<Scalar, 3, 3>& J) {
+  if (!J.allFinite()) return "inertia J must be finite";
+  const Matrix<double, 3, 3> Jd = J.template cast<double>();
+  const double asym = (Jd - Jd.transpose()).cwiseAbs().maxCoeff();
+  const double scale = Jd.cwiseAbs().maxCoeff();
+  if (asym > 1e-9 * scale) return format("inertia J is not symmetric (|J - J'| = %.3g)", asym);
+  const Vector<double, 3> l =
+      Eigen::SelfAdjointEigenSolver<Matrix<double, 3, 3>>(0.5 * (Jd + Jd.transpose()),
+                                                          Eigen::EigenvaluesOnly)
+          .eigenvalues();  // ascending
+  if (!(l(0) > 0.0)) {
+    return format("inertia J is not positive definite (principal moments %g, %g, %g kg m^2); "
+                  "give the 3x3 inertia about the CG [kg m^2]",
+                  l(0), l(1), l(2));
+  }
+  if (l(0) < kVehicleInertiaMin || l(2) > kVehicleInertiaMax) {
+    return format("inertia J has principal moments %g, %g, %g kg m^2; each must be in [%g, %g] "
+                  "kg m^2",
+                  l(0), l(1), l(2), kVehicleInertiaMin, kVehicleInertiaMax);
+  }
+  if (l(0) + l(1) < l(2) * (1.0 - kVehicleInertiaTriangleSlack)) {
+    return format("inertia J has principal moments %g, %g, %g kg m^2, which violate the "
+                  "triangle inequality J1 + J2 >= J3 (%g < %g); no rigid body has them",
+                  l(0), l(1), l(2), l(0) + l(1), l(2));
+  }
+  return {};
+}
+
+/// "" when the positions of rotors[0..n) are pairwise at least kRotorSpacingMin apart, else
+/// what to fix; `second` is then the 0-based index of the later rotor of the pair.
+template <class Scalar>
+std::string check_rotor_spacing(const RotorSpec<Scalar>* rotors, std::size_t n,
+                                std::size_t& second) {
+  for (std::size_t j = 1; j < n; ++j) {
+    for (std::size_t i = 0; i < j; ++i) {
+      const double d = static_cast<double>((rotors[j].position - rotors[i].position).norm());
+      if (!(d >= kRotorSpacingMin)) {
+        second = j;
+        return format("rotor %zu: position is %g m from rotor %zu's; two rotors must be at least "
+                      "%g m apart",
+                      j + 1, d, i + 1, kRotorSpacingMin);
+      }
+    }
+  }
+  return {};
+}
+
 /// Checks one rotor (normalising its joint axes); "" when fine, else what to fix.
 template <class Scalar>
 std::string check_rotor(RotorSpec<Scalar>& r, int i) {
   const std::string who = format("rotor %d", i);
   if (!r.position.allFinite()) return who + ": position must be finite";
+  const double reach = static_cast<double>(r.position.norm());
+  if (reach > kRotorDistanceMax) {
+    return who + format(": position is %g m from the CG; at most %g m", reach, kRotorDistanceMax);
+  }
   const Matrix<Scalar, 3, 3>& R0 = r.R_mount;
   if (!R0.allFinite()) return who + ": R_mount must be finite";
   const double orth = static_cast<double>(
@@ -84,7 +173,7 @@ std::string check_rotor(RotorSpec<Scalar>& r, int i) {
   const double wmin = static_cast<double>(c.omega_min), wmax = static_cast<double>(c.omega_max);
   const double tu = static_cast<double>(c.tau_up), td = static_cast<double>(c.tau_down);
   if (!vehicle_finite(kf) || !(kf > 0.0)) return who + format(": k_f = %g must be > 0 [N s^2]", kf);
-  if (!vehicle_finite(km) || km < 0.0) return who + format(": k_m = %g must be >= 0 [N m s^2]", km);
+  if (!vehicle_finite(km) || !(km > 0.0)) return who + format(": k_m = %g must be > 0 [N m s^2]", km);
   if (!vehicle_finite(I) || I < 0.0) {
     return who + format(": I_rotor = %g must be >= 0 [kg m^2]", I);
   }
@@ -112,6 +201,9 @@ std::string check_rotor(RotorSpec<Scalar>& r, int i) {
     const double lo = static_cast<double>(t.q_min), hi = static_cast<double>(t.q_max);
     if (!vehicle_finite(lo) || !vehicle_finite(hi) || lo > hi) {
       return jw + format(": limits min = %g > max = %g rad (or not finite); swap them", lo, hi);
+    }
+    if (!(lo < hi) || lo < -kTiltLimitMax || hi > kTiltLimitMax) {
+      return jw + format(": limits [%g, %g] rad must satisfy -pi <= min < max <= pi", lo, hi);
     }
     if (!(static_cast<double>(t.qdot_max) > 0.0)) {
       return jw + format(": rate limit %g must be > 0 rad/s (infinity for none)",
@@ -148,9 +240,11 @@ std::string check_rotor(RotorSpec<Scalar>& r, int i) {
 
 /// Builds and validates a vehicle.
 ///
-/// \param mass [kg] > 0, \param J (3×3) [kg m^2] inertia about the CG in B, symmetric positive
-/// definite, \param rotors the Nr rotors (joint axes are normalised here), \param gravity
-/// [m/s^2] >= 0.
+/// \param mass [kg] in [kVehicleMassMin, kVehicleMassMax], \param J (3×3) [kg m^2] inertia
+/// about the CG in B: symmetric, principal moments in [kVehicleInertiaMin, kVehicleInertiaMax]
+/// meeting the triangle inequality, \param rotors the Nr rotors (joint axes are normalised
+/// here): at most kRotorDistanceMax from the CG, pairwise kRotorSpacingMin apart, k_f, k_m > 0,
+/// tilt limits -pi <= q_min < q_max <= pi, \param gravity [m/s^2] in [0, kVehicleGravityMax].
 /// \return the vehicle, or `InvalidArgument` with a message naming the rotor, joint and field
 ///         to fix ("make_vehicle: rotor 2, tilt joint 1: limits min = 0.6 > max = -0.6 ...").
 /// \note Design time.
@@ -162,22 +256,14 @@ Result<Vehicle<Scalar, static_cast<int>(N)>> make_vehicle(
   auto fail = [](const std::string& e) {
     return Result<Out>::failure(Status::InvalidArgument, "make_vehicle: " + e);
   };
-  if (!std::isfinite(static_cast<double>(mass)) || !(mass > Scalar(0))) {
-    return fail(detail::format("mass = %g must be > 0 [kg]", static_cast<double>(mass)));
-  }
-  if (!std::isfinite(static_cast<double>(gravity)) || gravity < Scalar(0)) {
-    return fail(detail::format("gravity = %g must be finite and >= 0 [m/s^2]",
-                               static_cast<double>(gravity)));
-  }
-  if (!J.allFinite()) return fail("inertia J must be finite");
-  const double asym = static_cast<double>((J - J.transpose()).cwiseAbs().maxCoeff());
-  const double scale = static_cast<double>(J.cwiseAbs().maxCoeff());
-  if (asym > 1e-9 * scale) {
-    return fail(detail::format("inertia J is not symmetric (|J - J'| = %.3g)", asym));
+  for (const std::string& e : {detail::check_vehicle_mass(static_cast<double>(mass)),
+                               detail::check_vehicle_gravity(static_cast<double>(gravity)),
+                               detail::check_vehicle_inertia(J)}) {
+    if (!e.empty()) return fail(e);
   }
   const Matrix<Scalar, 3, 3> Js = Scalar(0.5) * (J + J.transpose());
   Eigen::LLT<Matrix<Scalar, 3, 3>> llt(Js);
-  if (llt.info() != Eigen::Success || !(scale > 0.0)) {
+  if (llt.info() != Eigen::Success) {
     return fail("inertia J is not positive definite; give the 3x3 inertia about the CG [kg m^2]");
   }
   Out v;
@@ -190,6 +276,9 @@ Result<Vehicle<Scalar, static_cast<int>(N)>> make_vehicle(
     const std::string e = detail::check_rotor(v.rotors[i], static_cast<int>(i) + 1);
     if (!e.empty()) return fail(e);
   }
+  std::size_t second = 0;
+  const std::string spacing = detail::check_rotor_spacing(v.rotors.data(), N, second);
+  if (!spacing.empty()) return fail(spacing);
   return v;
 }
 

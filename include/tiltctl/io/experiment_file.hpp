@@ -9,7 +9,7 @@
 /// ```toml
 /// [experiment]
 /// name = "sec8_5_2_mpc_full"  # required, [A-Za-z0-9_-]+, at most 100 characters
-/// description = "..."         # optional, one line
+/// description = "..."         # optional, one line of printable UTF-8, <= 500 bytes
 /// duration = 20.0             # s, required, > 0 and <= 3600
 /// Ts = 0.02                   # s, > 0, <= duration, duration / Ts <= 1e7 (default 0.02)
 /// substeps = 20               # RK4 steps per sample, 1..1000 (default 20)
@@ -75,6 +75,7 @@
 
 #include "tiltctl/bench/experiment.hpp"
 #include "tiltctl/core/result.hpp"
+#include "tiltctl/io/detail/display_text.hpp"
 #include "tiltctl/io/detail/text_reader.hpp"
 #include "tiltctl/io/detail/toml_reader.hpp"
 
@@ -386,11 +387,9 @@ inline bool read_experiment_table(TomlFieldReader& rd, const toml::table& t,
   }
   if (!name_ok) return e.fail("name", quote(out.name) + " is not a name; give " + name_give);
   if (!e.text("description", out.description, false, "")) return false;
-  for (const char c : out.description) {
-    if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) {
-      return e.fail("description", "must be one line without control characters");
-    }
-  }
+  // It is printed on the terminal: the rule of detail/display_text.hpp (as a vehicle's name).
+  const std::string description_problem = display_text_problem(out.description);
+  if (!description_problem.empty()) return e.fail("description", description_problem);
   if (!e.number("duration", out.duration, {0.0, true, 3600.0, false, "s"}, true,
                 "the experiment's length in s, > 0 and <= 3600") ||
       !e.number("Ts", out.Ts, ExperimentRange::positive("s"), false,
@@ -781,9 +780,9 @@ inline Result<bench::ExperimentSpec> parse_experiment(std::string_view text,
 }
 
 inline Result<bench::ExperimentSpec> read_experiment_file(const std::string& path) {
-  const Result<std::string> text = detail::read_text_file(path);
+  const Result<std::string> text = detail::read_text_file(path, kExperimentFileLimit);
   if (!text.ok()) return tiltctl::detail::forward_failure<bench::ExperimentSpec>(text);
-  return parse_experiment(text.value(), path);
+  return parse_experiment(text.value(), detail::escape_unsafe(path));  
 }
 
 }  // namespace tiltctl::io

@@ -8,24 +8,32 @@
 ///
 /// ```toml
 /// [vehicle]
-/// mass = 1.5                                    # kg (required)
+/// name = "quad"                                 # optional, one line of printable UTF-8
+/// mass = 1.5                                    # kg, 1e-3..1e4 (required)
 /// inertia = [[0.03,0,0],[0,0.03,0],[0,0,0.05]]  # kg m^2 about the CG (required)
 /// frame = "flu"                                 # or "frd": how the vectors below are written
 /// [[rotor]]
 /// position = [0.25, 0.0, 0.0]                   # m, CG to rotor (required)
 /// spin = 1                                      # +1 / -1 (required)
-/// kf = 1.0e-5                                   # N s^2 (required)
-/// km = 1.6e-7                                   # N m s^2 (required)
+/// kf = 1.0e-5                                   # N s^2, > 0 (required)
+/// km = 1.6e-7                                   # N m s^2, > 0 (required)
 ///   [[rotor.tilt]]
 ///   axis = [1.0, 0.0, 0.0]                      # mount frame (required)
 ///   min = -0.6                                  # rad (required)
-///   max = 0.6                                   # rad (required)
+///   max = 0.6                                   # rad (required), -pi <= min < max <= pi
 /// ```
+///
+/// Files are untrusted: `read_vehicle_file` reads only regular files of at most
+/// `kVehicleFileLimit` (1 MiB); `vehicle.name` follows the rule of detail/display_text.hpp
+/// (it reaches terminals and plot titles); and physically meaningless values are refused with
+/// the range in the message, by the model's own checks (dynamics/vehicle.hpp: mass, gravity,
+/// inertia symmetric positive definite and meeting the triangle inequality, rotors distinct and
+/// within 100 m, kf, km > 0, tilt limits) reported at the key.
 ///
 /// Every error is one line naming the file, the line, the column and the dotted key (rotors
 /// and tilt joints numbered from 1 in file order), and says what to fix:
 /// ```
-/// quad.toml:3:8: key "vehicle.mass": = -1.5 must be > 0 [kg]
+/// quad.toml:3:8: key "vehicle.mass": mass = 1e-300 kg is outside [0.001, 10000] kg
 /// quad.toml:14:1: key "rotor[2].kf": missing; give a number (required)
 /// quad.toml:9:1: key "rotor[1].tilt[1].maxx": unknown key; the keys allowed here are ...
 /// quad.toml:5:11: TOML syntax error: expected '=' ...
@@ -46,17 +54,15 @@
 #include <utility>
 #include <vector>
 
-#include <Eigen/Cholesky>
-#include <Eigen/Eigenvalues>
-
 #include "tiltctl/core/result.hpp"
 #include "tiltctl/core/types.hpp"
 #include "tiltctl/dynamics/frames.hpp"
 #include "tiltctl/dynamics/rotor.hpp"
 #include "tiltctl/dynamics/tilt_joint.hpp"
 #include "tiltctl/dynamics/vehicle.hpp"
-#include "tiltctl/io/detail/text_reader.hpp"
+#include "tiltctl/io/detail/display_text.hpp"
 #include "tiltctl/io/detail/quoted_string.hpp"
+#include "tiltctl/io/detail/text_reader.hpp"
 #include "tiltctl/io/detail/toml_reader.hpp"
 
 namespace tiltctl::io {
@@ -152,11 +158,13 @@ bool read_vehicle_table(TomlFieldReader& rd, const toml::table& t, VehicleDescri
   const std::string p = "vehicle";
   if (!rd.only_keys(t, p, {"name", "mass", "inertia", "frame", "gravity"})) return false;
   if (!rd.string(t, "name", p, out.name, false)) return false;
+  // The name reaches terminals and gnuplot titles: the rule of detail/display_text.hpp.
+  const std::string name_problem = display_text_problem(out.name);
+  if (!name_problem.empty()) return rd.fail(t.get("name")->source(), "vehicle.name", name_problem);
   if (!rd.number(t, "mass", p, out.mass, true)) return false;
-  if (!(out.mass > Scalar(0))) {
-    return rd.fail(t.get("mass")->source(), "vehicle.mass",
-                   tiltctl::detail::format("value %g must be > 0 [kg]", static_cast<double>(out.mass)));
-  }
+  // The model's own checks (dynamics/vehicle.hpp), reported at the key.
+  const std::string mass_problem = tiltctl::detail::check_vehicle_mass(static_cast<double>(out.mass));
+  if (!mass_problem.empty()) return rd.fail(t.get("mass")->source(), "vehicle.mass", mass_problem);
   const toml::node* in = t.get("inertia");
   if (in == nullptr) return rd.fail(t.source(), "vehicle.inertia", "missing; give the 3x3 inertia "
                                     "[kg m^2] about the CG, or its diagonal [Ixx, Iyy, Izz] (required)");
@@ -181,26 +189,8 @@ bool read_vehicle_table(TomlFieldReader& rd, const toml::table& t, VehicleDescri
                        (ia == nullptr ? std::string(toml_kind(*in))
                                       : std::to_string(ia->size()) + " entries"));
   }
-  const double scale = static_cast<double>(J.cwiseAbs().maxCoeff());
-  for (int i = 0; i < 3; ++i) {
-    for (int j = i + 1; j < 3; ++j) {
-      if (std::abs(static_cast<double>(J(i, j) - J(j, i))) > 1e-9 * scale) {
-        return rd.fail(in->source(), "vehicle.inertia",
-                       tiltctl::detail::format("is not symmetric: entry (%d,%d) = %g but (%d,%d) = %g",
-                                               i + 1, j + 1, static_cast<double>(J(i, j)), j + 1,
-                                               i + 1, static_cast<double>(J(j, i))));
-      }
-    }
-  }
-  const Matrix<double, 3, 3> Jd = J.template cast<double>();
-  const double lmin = Eigen::SelfAdjointEigenSolver<Matrix<double, 3, 3>>(Jd, Eigen::EigenvaluesOnly)
-                          .eigenvalues()(0);
-  if (!(scale > 0.0) || !(lmin > 0.0) ||
-      Eigen::LLT<Matrix<Scalar, 3, 3>>(J).info() != Eigen::Success) {
-    return rd.fail(in->source(), "vehicle.inertia",
-                   tiltctl::detail::format("is not positive definite (smallest eigenvalue %g); give "
-                                           "the inertia about the CG [kg m^2]", lmin));
-  }
+  const std::string inertia_problem = tiltctl::detail::check_vehicle_inertia(J);
+  if (!inertia_problem.empty()) return rd.fail(in->source(), "vehicle.inertia", inertia_problem);
   std::string frame = "flu";
   if (!rd.string(t, "frame", p, frame, false)) return false;
   if (frame == "frd") {
@@ -218,9 +208,10 @@ bool read_vehicle_table(TomlFieldReader& rd, const toml::table& t, VehicleDescri
   }
   out.J = J;
   if (!rd.number(t, "gravity", p, out.gravity, false)) return false;
-  if (out.gravity < Scalar(0)) {
-    return rd.fail(t.get("gravity")->source(), "vehicle.gravity",
-                   tiltctl::detail::format("value %g must be >= 0 [m/s^2]", static_cast<double>(out.gravity)));
+  const std::string gravity_problem =
+      tiltctl::detail::check_vehicle_gravity(static_cast<double>(out.gravity));
+  if (!gravity_problem.empty()) {
+    return rd.fail(t.get("gravity")->source(), "vehicle.gravity", gravity_problem);
   }
   return true;
 }
@@ -262,6 +253,14 @@ bool read_tilt_table(TomlFieldReader& rd, const toml::table& t, const std::strin
                    tiltctl::detail::format("min = %g > max = %g [rad]; swap them",
                                            static_cast<double>(joint.q_min),
                                            static_cast<double>(joint.q_max)));
+  }
+  const double lo = static_cast<double>(joint.q_min), hi = static_cast<double>(joint.q_max);
+  if (!(lo < hi) || lo < -kTiltLimitMax || hi > kTiltLimitMax) {
+    const bool at_max = lo < hi && lo >= -kTiltLimitMax;
+    return rd.fail(t.get(at_max ? "max" : "min")->source(), p + (at_max ? ".max" : ".min"),
+                   tiltctl::detail::format("limits [%g, %g] rad must satisfy -pi <= min < max "
+                                           "<= pi (-3.14159 to 3.14159)",
+                                           lo, hi));
   }
   if (!rd.number(t, "rate_limit", p, joint.qdot_max, false) ||
       !check_sign(rd, t, "rate_limit", p, joint.qdot_max, true, "rad/s")) {
@@ -348,6 +347,11 @@ bool read_rotor_table(TomlFieldReader& rd, const toml::table& t, int i, VehicleF
                    "has zero length; give the thrust direction at zero tilt");
   }
   const V3 position = to_flu(vec3(pos));
+  if (static_cast<double>(position.norm()) > kRotorDistanceMax) {
+    return rd.fail(t.get("position")->source(), p + ".position",
+                   tiltctl::detail::format("is %g m from the CG; at most %g m",
+                                           static_cast<double>(position.norm()), kRotorDistanceMax));
+  }
   const V3 a = has_axis ? to_flu(vec3(axis)) : V3::UnitZ();
   std::int64_t spin = 0;
   if (!rd.integer(t, "spin", p, spin, true)) return false;
@@ -359,7 +363,7 @@ bool read_rotor_table(TomlFieldReader& rd, const toml::table& t, int i, VehicleF
   }
   RotorCoefficients<Scalar> c = file_rotor_defaults<Scalar>();
   if (!rd.number(t, "kf", p, c.k_f, true) || !check_sign(rd, t, "kf", p, c.k_f, true, "N s^2") ||
-      !rd.number(t, "km", p, c.k_m, true) || !check_sign(rd, t, "km", p, c.k_m, false, "N m s^2") ||
+      !rd.number(t, "km", p, c.k_m, true) || !check_sign(rd, t, "km", p, c.k_m, true, "N m s^2") ||
       !rd.number(t, "rotor_inertia", p, c.I_rotor, false) ||
       !check_sign(rd, t, "rotor_inertia", p, c.I_rotor, false, "kg m^2") ||
       !rd.number(t, "omega_min", p, c.omega_min, false) ||
@@ -518,14 +522,24 @@ Result<VehicleDescription<Scalar>> parse_vehicle(std::string_view text, const st
       return bad(rd.error());
     }
   }
+  std::size_t second = 0;
+  const std::string spacing =
+      tiltctl::detail::check_rotor_spacing(out.rotors.data(), out.rotors.size(), second);
+  if (!spacing.empty()) {
+    const toml::table& rt = *(*ra)[second].as_table();
+    const toml::node* pos = rt.get("position");
+    rd.fail(pos != nullptr ? pos->source() : rt.source(),
+            "rotor[" + std::to_string(second + 1) + "].position", spacing);
+    return bad(rd.error());
+  }
   return out;
 }
 
 template <class Scalar>
 Result<VehicleDescription<Scalar>> read_vehicle_file(const std::string& path) {
-  const Result<std::string> text = detail::read_text_file(path);
+  const Result<std::string> text = detail::read_text_file(path, kVehicleFileLimit);
   if (!text.ok()) return tiltctl::detail::forward_failure<VehicleDescription<Scalar>>(text);
-  return parse_vehicle<Scalar>(text.value(), path);
+  return parse_vehicle<Scalar>(text.value(), detail::escape_unsafe(path));
 }
 
 template <int Nr, class Scalar>
@@ -553,7 +567,7 @@ Result<Vehicle<Scalar, Nr>> read_vehicle(const std::string& path) {
     return Result<Vehicle<Scalar, Nr>>::failure(
         Status::InvalidArgument,
         tiltctl::detail::format("%s: key \"rotor\": the file has %zu [[rotor]] tables, %d expected",
-                                path.c_str(), d.value().rotors.size(), Nr));
+                                detail::escape_unsafe(path).c_str(), d.value().rotors.size(), Nr));
   }
   return to_vehicle<Nr>(d.value());
 }

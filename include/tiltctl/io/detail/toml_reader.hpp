@@ -44,6 +44,7 @@
 #include <utility>
 
 #include "tiltctl/core/result.hpp"
+#include "tiltctl/io/detail/display_text.hpp"
 #include "tiltctl/io/detail/text_reader.hpp"
 
 namespace tiltctl::io::detail {
@@ -225,10 +226,8 @@ inline TomlDocument parse_toml(std::string_view text, const std::string& source)
   }
   auto describe = [&](const toml::parse_error& e) {
     const auto& b = e.source().begin;
-    std::string what(e.description());
-    for (char& c : what) {
-      if (c == '\n' || c == '\r') c = ' ';
-    }
+    // toml++ may quote the bytes it saw; they reach a terminal.
+    std::string what = escape_unsafe(e.description());
     return source + ':' + std::to_string(b.line == 0 ? 1 : b.line) + ':' +
            std::to_string(b.column == 0 ? 1 : b.column) + ": TOML syntax error: " + what;
   };
@@ -269,9 +268,10 @@ class TomlFieldReader {
     return out;
   }
 
-  /// Records `where: key "key": what` (only the first failure is kept); returns false.
+  /// Records `where: key "key": what` (only the first failure is kept); returns false. The key
+  /// can come from the file, so it is quoted and escaped (`quote`, up to 200 bytes).
   bool fail(const toml::source_region& r, const std::string& key, const std::string& what) {
-    if (error_.empty()) error_ = where(r) + ": key \"" + key + "\": " + what;
+    if (error_.empty()) error_ = where(r) + ": key " + quote(key, 200) + ": " + what;
     return false;
   }
 
