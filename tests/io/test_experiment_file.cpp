@@ -6,10 +6,15 @@
 
 #include <cmath>
 #include <cstddef>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
 #include <limits>
 #include <sstream>
 #include <string>
 #include <vector>
+
+#include <unistd.h>
 
 #include <tiltctl/io/experiment_file.hpp>
 
@@ -428,6 +433,22 @@ TEST_CASE("experiment files: the error fixtures name file, line, column and key"
   CHECK(exp_error(r, missing).find("cannot open file") != std::string::npos);
 }
 
+TEST_CASE("experiment files: only regular files within the cap are read", "[io][experiment_file]") {
+  CHECK(exp_error(tiltctl::io::read_experiment_file("/dev/zero"), "/dev/zero") ==
+        "/dev/zero: not a regular file (a character device); give a regular file");
+  const std::string big = (std::filesystem::temp_directory_path() /
+                           ("tiltctl_exp_big_" + std::to_string(::getpid()) + ".toml"))
+                              .string();
+  {
+    std::ofstream(big) << "";
+  }
+  // A sparse file one byte above the cap: refused by its size, nothing read.
+  REQUIRE(::truncate(big.c_str(), static_cast<off_t>(tiltctl::io::kExperimentFileLimit.max_bytes + 1)) == 0);
+  CHECK(exp_error(tiltctl::io::read_experiment_file(big), big) ==
+        big + ": 1.00 MiB (1048577 bytes) is above the 1 MiB cap for experiment files");
+  std::remove(big.c_str());
+}
+
 TEST_CASE("experiment files: ranges, types and structure are checked", "[io][experiment_file]") {
   struct Case {
     std::string text;
@@ -456,8 +477,18 @@ TEST_CASE("experiment files: ranges, types and structure are checked", "[io][exp
        "4:12: key \"experiment.substeps\": value 0 must be in [1, 1000]"},
       {exp_with("duration = 5", "duration = 5\nseed = -1"),
        "4:8: key \"experiment.seed\": value -1 must be in [0, "},
+      // The description is printed: the rule of a vehicle's name (io/detail/display_text.hpp).
       {exp_with("duration = 5", "duration = 5\ndescription = \"a\\nb\""),
-       "4:15: key \"experiment.description\": must be one line"},
+       "4:15: key \"experiment.description\": has a line break (\\x0a) at byte 2; give one line "
+       "of printable text, at most 500 bytes"},
+      {exp_with("duration = 5", "duration = 5\ndescription = \"a\\u001b[2Jb\""),
+       "4:15: key \"experiment.description\": has a control character (\\x1b) at byte 2"},
+      {exp_with("duration = 5", "duration = 5\ndescription = \"a\\u009bb\""),
+       "4:15: key \"experiment.description\": has a control character (\\u009b) at byte 2"},
+      {exp_with("duration = 5", "duration = 5\ndescription = \"a\\u202eb\""),
+       "4:15: key \"experiment.description\": has a bidirectional control (\\u202e) at byte 2"},
+      {exp_with("duration = 5", "duration = 5\ndescription = \"" + std::string(501, 'x') + "\""),
+       "4:15: key \"experiment.description\": is 501 bytes long; give one line"},
       // [plant]
       {exp_with("parameters = \"identified\"", "parameters = \"measured\""),
        "6:14: key \"plant.parameters\": must be \"identified\", \"calculated\" or \"lqt_design\", "

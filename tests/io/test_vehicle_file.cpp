@@ -4,10 +4,15 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
 #include <limits>
 #include <random>
 #include <string>
 #include <type_traits>
+
+#include <unistd.h>
 
 #include <tiltctl/dynamics/example_vehicles.hpp>
 #include <tiltctl/dynamics/wrench.hpp>
@@ -392,4 +397,146 @@ TEST_CASE("vehicle files: to_vehicle, read_vehicle and visit_vehicle check the r
   });
   CHECK_FALSE(too_many.ok());
   CHECK(std::string(too_many.message()).find("3 rotors; 1 to 2 are supported") != std::string::npos);
+}
+
+TEST_CASE("vehicle files: physically meaningless values are refused with the range",
+          "[io][vehicle_file]") {
+  // A valid bi-copter; each case changes one value.
+  const std::string base =
+      "[vehicle]\n"                                   // 1
+      "name = \"bi\"\n"                               // 2
+      "mass = 1.5\n"                                  // 3
+      "inertia = [0.03, 0.04, 0.05]\n"                // 4
+      "gravity = 9.81\n"                              // 5
+      "[[rotor]]\n"                                   // 6
+      "position = [0.0, 0.25, 0.0]\n"                 // 7
+      "spin = 1\n"                                    // 8
+      "kf = 1e-5\n"                                   // 9
+      "km = 1.6e-7\n"                                 // 10
+      "  [[rotor.tilt]]\n"                            // 11
+      "  axis = [1, 0, 0]\n"                          // 12
+      "  min = -0.6\n"                                // 13
+      "  max = 0.6\n"                                 // 14
+      "[[rotor]]\n"                                   // 15
+      "position = [0.0, -0.25, 0.0]\n"                // 16
+      "spin = -1\n"                                   // 17
+      "kf = 1e-5\n"                                   // 18
+      "km = 1.6e-7\n";                                // 19
+  const auto with = [&base](const std::string& old, const std::string& line) {
+    std::string t = base;
+    const std::size_t at = t.find(old);
+    REQUIRE(at != std::string::npos);
+    t.replace(at, old.size(), line);
+    return t;
+  };
+  REQUIRE(tiltctl::io::parse_vehicle(base, "v.toml").ok());
+  struct Case {
+    std::string text;
+    const char* expected;
+  };
+  const Case cases[] = {
+      {with("mass = 1.5", "mass = 1e-300"),
+       "v.toml:3:8: key \"vehicle.mass\": mass = 1e-300 kg is outside [0.001, 10000] kg"},
+      {with("mass = 1.5", "mass = 1e308"),
+       "v.toml:3:8: key \"vehicle.mass\": mass = 1e+308 kg is outside [0.001, 10000] kg"},
+      {with("mass = 1.5", "mass = 0"), "v.toml:3:8: key \"vehicle.mass\": mass = 0 kg is outside"},
+      {with("gravity = 9.81", "gravity = 1000"),
+       "v.toml:5:11: key \"vehicle.gravity\": gravity = 1000 m/s^2 is outside [0, 100] m/s^2"},
+      // Principal moments 0.01, 0.01, 0.05: 0.01 + 0.01 < 0.05, no rigid body.
+      {with("[0.03, 0.04, 0.05]", "[0.01, 0.01, 0.05]"),
+       "v.toml:4:11: key \"vehicle.inertia\": inertia J has principal moments 0.01, 0.01, 0.05 "
+       "kg m^2, which violate the triangle inequality J1 + J2 >= J3 (0.02 < 0.05)"},
+      // Off-diagonal entries: the diagonal (0.05, 0.05, 0.09) meets the inequality, but the
+      // principal moments (0.002, 0.09, 0.098), which are what it is about, do not.
+      {with("[0.03, 0.04, 0.05]", "[[0.05, 0.048, 0], [0.048, 0.05, 0], [0, 0, 0.09]]"),
+       "v.toml:4:11: key \"vehicle.inertia\": inertia J has principal moments 0.002, 0.09, 0.098 "
+       "kg m^2, which violate the triangle inequality J1 + J2 >= J3 (0.092 < 0.098)"},
+      {with("[0.03, 0.04, 0.05]", "[1e-12, 1e-12, 1e-12]"),
+       "v.toml:4:11: key \"vehicle.inertia\": inertia J has principal moments 1e-12, 1e-12, 1e-12 "
+       "kg m^2; each must be in [1e-09, 100000] kg m^2"},
+      {with("[0.03, 0.04, 0.05]", "[0.03, 0.04, -0.05]"),
+       "v.toml:4:11: key \"vehicle.inertia\": inertia J is not positive definite"},
+      // Two rotors at one point.
+      {with("position = [0.0, -0.25, 0.0]", "position = [0.0, 0.25, 0.0]"),
+       "v.toml:16:12: key \"rotor[2].position\": rotor 2: position is 0 m from rotor 1's; two "
+       "rotors must be at least 0.001 m apart"},
+      {with("position = [0.0, -0.25, 0.0]", "position = [0.0, -1e6, 0.0]"),
+       "v.toml:16:12: key \"rotor[2].position\": is 1e+06 m from the CG; at most 100 m"},
+      {with("kf = 1e-5\nkm = 1.6e-7\n  [[", "kf = 0\nkm = 1.6e-7\n  [["),
+       "v.toml:9:6: key \"rotor[1].kf\": value 0 must be > 0 [N s^2]"},
+      {with("km = 1.6e-7\n  [[", "km = 0\n  [["),
+       "v.toml:10:6: key \"rotor[1].km\": value 0 must be > 0 [N m s^2]"},
+      {with("max = 0.6", "max = 1e6"),
+       "v.toml:14:9: key \"rotor[1].tilt[1].max\": limits [-0.6, 1e+06] rad must satisfy -pi <= "
+       "min < max <= pi"},
+      {with("min = -0.6", "min = -3.2"),
+       "v.toml:13:9: key \"rotor[1].tilt[1].min\": limits [-3.2, 0.6] rad must satisfy"},
+      {with("min = -0.6", "min = 0.6"),
+       "v.toml:13:9: key \"rotor[1].tilt[1].min\": limits [0.6, 0.6] rad must satisfy"},
+      {with("km = 1.6e-7\n  [[", "km = 1.6e-7\nrotor_inertia = -1e-6\n  [["),
+       "v.toml:11:17: key \"rotor[1].rotor_inertia\": value -1e-06 must be >= 0 [kg m^2]"},
+      {with("km = 1.6e-7\n  [[", "km = 1.6e-7\nmotor_tau = 0\n  [["),
+       "v.toml:11:13: key \"rotor[1].motor_tau\": value 0 must be > 0 [s]"},
+      // The name reaches terminals and gnuplot: one line of printable text.
+      {with("name = \"bi\"", "name = \"bi'\\nsystem(\\\"touch M\\\")\""),
+       "v.toml:2:8: key \"vehicle.name\": has a line break (\\x0a) at byte 4; give one line of "
+       "printable text, at most 500 bytes"},
+      {with("name = \"bi\"", "name = \"bi\\r\""), "v.toml:2:8: key \"vehicle.name\": has a line "
+                                                 "break (\\x0d) at byte 3"},
+      {with("name = \"bi\"", "name = \"\\u001b[31mbi\""),
+       "v.toml:2:8: key \"vehicle.name\": has a control character (\\x1b) at byte 1"},
+      {with("name = \"bi\"", "name = \"bi\\u0085\""),
+       "v.toml:2:8: key \"vehicle.name\": has a control character (\\u0085) at byte 3"},
+      {with("name = \"bi\"", "name = \"bi\\u2028x\""),
+       "v.toml:2:8: key \"vehicle.name\": has a line break (\\u2028) at byte 3"},
+      {with("name = \"bi\"", "name = \"\\u202ebi\""),
+       "v.toml:2:8: key \"vehicle.name\": has a bidirectional control (\\u202e) at byte 1"},
+      {with("name = \"bi\"", "name = \"" + std::string(501, 'b') + "\""),
+       "v.toml:2:8: key \"vehicle.name\": is 501 bytes long; give one line of printable text"},
+      // Keys from the file are escaped in messages.
+      {with("name = \"bi\"", "\"\\u001b[2J\\r\" = 1"),
+       "v.toml:2:1: key \"vehicle.\\x1b[2J\\x0d\": unknown key"},
+  };
+  for (const Case& c : cases) {
+    const auto r = tiltctl::io::parse_vehicle(c.text, "v.toml");
+    const std::string msg = r.message();
+    INFO(c.text << "\n--> " << msg);
+    CHECK(r.status() == Status::InvalidArgument);
+    CHECK(msg.rfind(c.expected, 0) == 0);
+    for (const char ch : msg) CHECK_FALSE((static_cast<unsigned char>(ch) < 0x20 || ch == 0x7f));
+  }
+  // At the edges: a flat body meets the triangle inequality with equality; 500 bytes of name,
+  // UTF-8 letters and tilt limits of exactly +-pi are fine.
+  const auto flat = tiltctl::io::parse_vehicle(
+      with("[0.03, 0.04, 0.05]", "[0.02, 0.03, 0.05]"), "v.toml");
+  INFO(flat.message());
+  CHECK(flat.ok());
+  CHECK(tiltctl::io::parse_vehicle(with("name = \"bi\"", "name = \"" + std::string(500, 'b') + "\""),
+                                   "v.toml")
+            .ok());
+  CHECK(tiltctl::io::parse_vehicle(with("name = \"bi\"", "name = \"bic\xc3\xb3ptero\""), "v.toml")
+            .ok());
+  CHECK(tiltctl::io::parse_vehicle(
+            with("min = -0.6\n  max = 0.6", "min = -3.141592653589793\n  max = 3.141592653589793"),
+            "v.toml")
+            .ok());
+  // make_vehicle applies the same checks (the reader reports them at the key).
+  auto d = tiltctl::io::parse_vehicle(base, "v.toml").value();
+  d.rotors[1].position = d.rotors[0].position;
+  const auto v = tiltctl::io::to_vehicle<2>(d);
+  CHECK(std::string(v.message()).find("rotor 2: position is 0 m from rotor 1's") != std::string::npos);
+}
+
+TEST_CASE("vehicle files: only regular files within the cap are read", "[io][vehicle_file]") {
+  const auto dev = tiltctl::io::read_vehicle_file("/dev/zero");
+  CHECK(std::string(dev.message()) ==
+        "/dev/zero: not a regular file (a character device); give a regular file");
+  const std::string big = (std::filesystem::temp_directory_path() /
+                           ("tiltctl_vehicle_big_" + std::to_string(::getpid()) + ".toml"))
+                              .string();
+  { std::ofstream(big) << ""; }
+  REQUIRE(::truncate(big.c_str(), static_cast<off_t>(3) << 30) == 0);  // sparse, 3 GiB
+  const auto r = tiltctl::io::read_vehicle_file(big);
+  CHECK(std::string(r.message()) == big + ": 3 GiB is above the 1 MiB cap for vehicle files");
+  std::remove(big.c_str());
 }
