@@ -53,15 +53,24 @@ void require_failure(const Result<MatrixX<Scalar>>& r) {
   require(!r.ok() && r.status() == Status::InvalidArgument && r.message()[0] != '\0');
 }
 
+// Non-finite entries allowed: the format's full range (the default refuses them, checked below).
+io::MatrixReadOptions any_values(Eigen::Index rows = -1, Eigen::Index cols = -1) {
+  io::MatrixReadOptions o;
+  o.expected_rows = rows;
+  o.expected_cols = cols;
+  o.allow_non_finite = true;
+  return o;
+}
+
 template <class Scalar>
 Result<MatrixX<Scalar>> parse_sized(std::string_view text, Eigen::Index rows, Eigen::Index cols) {
-  return io::parse_matrix<Scalar>(text, "fuzz", rows, cols);
+  return io::parse_matrix<Scalar>(text, "fuzz", any_values(rows, cols));
 }
 
 // Checks the properties for one scalar type; returns the parse result.
 template <class Scalar>
 Result<MatrixX<Scalar>> check_scalar(std::string_view text) {
-  const Result<MatrixX<Scalar>> r = io::parse_matrix<Scalar>(text, "fuzz");
+  const Result<MatrixX<Scalar>> r = io::parse_matrix<Scalar>(text, "fuzz", any_values());
   if (!r.ok()) {
     require_failure(r);
     const bool no_rows = std::string_view(r.message()).find(": no rows") != std::string_view::npos;
@@ -83,7 +92,7 @@ Result<MatrixX<Scalar>> check_scalar(std::string_view text) {
   const std::string comment(text.substr(0, 256));
   for (const std::string* c : {&comment, static_cast<const std::string*>(nullptr)}) {
     const std::string written = io::format_matrix(M, c != nullptr ? *c : std::string());
-    const Result<MatrixX<Scalar>> back = io::parse_matrix<Scalar>(written, "written");
+    const Result<MatrixX<Scalar>> back = io::parse_matrix<Scalar>(written, "written", any_values());
     require(back.ok() && same_matrix(M, back.value()));
   }
 
@@ -98,10 +107,8 @@ Result<MatrixX<Scalar>> check_scalar(std::string_view text) {
   require_failure(parse_sized<Scalar>(text, -1, cols - 1));
   require_failure(parse_sized<Scalar>(text, 0, 0));
 
-  // Refusing non-finite entries.
-  io::MatrixReadOptions finite;
-  finite.allow_non_finite = false;
-  const Result<MatrixX<Scalar>> strict = io::parse_matrix<Scalar>(text, "fuzz", finite);
+  // Refusing non-finite entries: the default.
+  const Result<MatrixX<Scalar>> strict = io::parse_matrix<Scalar>(text, "fuzz");
   require(strict.ok() == M.allFinite());
   if (!strict.ok()) require_failure(strict);
   return r;

@@ -54,6 +54,8 @@
 #include <utility>
 #include <vector>
 
+#include <Eigen/Cholesky>
+
 #include "tiltctl/core/result.hpp"
 #include "tiltctl/core/types.hpp"
 #include "tiltctl/dynamics/frames.hpp"
@@ -191,6 +193,12 @@ bool read_vehicle_table(TomlFieldReader& rd, const toml::table& t, VehicleDescri
   }
   const std::string inertia_problem = tiltctl::detail::check_vehicle_inertia(J);
   if (!inertia_problem.empty()) return rd.fail(in->source(), "vehicle.inertia", inertia_problem);
+  // make_vehicle factors J in Scalar: a description that reads must build (float included).
+  if (Eigen::LLT<Matrix<Scalar, 3, 3>>(Scalar(0.5) * (J + J.transpose())).info() != Eigen::Success) {
+    return rd.fail(in->source(), "vehicle.inertia",
+                   std::string("is not positive definite in ") + scalar_name<Scalar>() +
+                       "; give the 3x3 inertia about the CG [kg m^2]");
+  }
   std::string frame = "flu";
   if (!rd.string(t, "frame", p, frame, false)) return false;
   if (frame == "frd") {
