@@ -29,7 +29,8 @@ TEST_CASE("make_vehicle says what to fix", "[dynamics]") {
 
   const auto m = tiltctl::make_vehicle(0.0, J, rotors);
   CHECK(m.status() == tiltctl::Status::InvalidArgument);
-  CHECK(vehicle_test_contains(m.message(), "make_vehicle: mass = 0 kg is outside [0.001, 10000] kg"));
+  CHECK(vehicle_test_contains(m.message(),
+                              "make_vehicle: mass = 0 kg is outside [0.001, 10000] kg"));
 
   Eigen::Matrix3d Jbad = J;
   Jbad(2, 2) = -1.0;
@@ -147,7 +148,8 @@ TEST_CASE("make_vehicle refuses physically meaningless values, with the range",
   CHECK(tiltctl::make_vehicle(1.5, J, r2).ok());
   r2 = rotors;
   r2[1].position *= 1e6;
-  says(tiltctl::make_vehicle(1.5, J, r2), "rotor 2: position is 300000 m from the CG; at most 100 m");
+  says(tiltctl::make_vehicle(1.5, J, r2),
+       "rotor 2: position is 300000 m from the CG; at most 100 m");
   r2 = rotors;
   r2[0].coefficients.k_m = 0.0;
   says(tiltctl::make_vehicle(1.5, J, r2), "rotor 1: k_m = 0 must be > 0 [N m s^2]");

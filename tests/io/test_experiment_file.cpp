@@ -443,7 +443,8 @@ TEST_CASE("experiment files: only regular files within the cap are read", "[io][
     std::ofstream(big) << "";
   }
   // A sparse file one byte above the cap: refused by its size, nothing read.
-  REQUIRE(::truncate(big.c_str(), static_cast<off_t>(tiltctl::io::kExperimentFileLimit.max_bytes + 1)) == 0);
+  const auto cap = static_cast<off_t>(tiltctl::io::kExperimentFileLimit.max_bytes);
+  REQUIRE(::truncate(big.c_str(), cap + 1) == 0);
   CHECK(exp_error(tiltctl::io::read_experiment_file(big), big) ==
         big + ": 1.00 MiB (1048577 bytes) is above the 1 MiB cap for experiment files");
   std::remove(big.c_str());

@@ -128,17 +128,21 @@ TEST_CASE("display text: the rule for names and the escaping of messages", "[io]
   CHECK(d::display_text_problem(std::string(500, 'x')).empty());
   CHECK(d::display_text_problem(std::string(501, 'x')) ==
         "is 501 bytes long; give one line of printable text, at most 500 bytes");
-  CHECK(d::display_text_problem("a\nb").rfind("has a line break (\\x0a) at byte 2;", 0) == 0);
-  CHECK(d::display_text_problem("a\tb").rfind("has a control character (\\x09) at byte 2;", 0) == 0);
-  CHECK(d::display_text_problem("a\x7f").rfind("has a control character (\\x7f) at byte 2;", 0) == 0);
-  CHECK(d::display_text_problem("a\xc2\x9b" "2J").rfind("has a control character (\\u009b)", 0) == 0);
-  CHECK(d::display_text_problem("a\xe2\x80\xae").rfind("has a bidirectional control (\\u202e)", 0) == 0);
-  CHECK(d::display_text_problem("a\xe2\x81\xa6").rfind("has a bidirectional control (\\u2066)", 0) == 0);
-  CHECK(d::display_text_problem("a\xe2\x80\xa9").rfind("has a line break (\\u2029)", 0) == 0);
+  const auto starts = [](const std::string& text, const char* prefix) {
+    INFO(text);
+    return text.rfind(prefix, 0) == 0;
+  };
+  CHECK(starts(d::display_text_problem("a\nb"), "has a line break (\\x0a) at byte 2;"));
+  CHECK(starts(d::display_text_problem("a\tb"), "has a control character (\\x09) at byte 2;"));
+  CHECK(starts(d::display_text_problem("a\x7f"), "has a control character (\\x7f) at byte 2;"));
+  CHECK(starts(d::display_text_problem("a\xc2\x9b" "2J"), "has a control character (\\u009b)"));
+  CHECK(starts(d::display_text_problem("a\xe2\x80\xae"), "has a bidirectional control (\\u202e)"));
+  CHECK(starts(d::display_text_problem("a\xe2\x81\xa6"), "has a bidirectional control (\\u2066)"));
+  CHECK(starts(d::display_text_problem("a\xe2\x80\xa9"), "has a line break (\\u2029)"));
   // Malformed UTF-8: stray continuation, truncated, overlong, surrogate, above U+10FFFF.
   for (const char* bad : {"a\x80", "a\xc3", "a\xc0\xaf", "a\xed\xa0\x80", "a\xf4\x90\x80\x80"}) {
     INFO(bad);
-    CHECK(d::display_text_problem(bad).rfind("is not valid UTF-8 at byte 2;", 0) == 0);
+    CHECK(starts(d::display_text_problem(bad), "is not valid UTF-8 at byte 2;"));
   }
   // escape_unsafe: printable ASCII and UTF-8 letters stay; the rest is escaped.
   CHECK(d::escape_unsafe("plain \"text\" \xc3\xa9") == "plain \"text\" \xc3\xa9");

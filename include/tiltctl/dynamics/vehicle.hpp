@@ -173,7 +173,9 @@ std::string check_rotor(RotorSpec<Scalar>& r, int i) {
   const double wmin = static_cast<double>(c.omega_min), wmax = static_cast<double>(c.omega_max);
   const double tu = static_cast<double>(c.tau_up), td = static_cast<double>(c.tau_down);
   if (!vehicle_finite(kf) || !(kf > 0.0)) return who + format(": k_f = %g must be > 0 [N s^2]", kf);
-  if (!vehicle_finite(km) || !(km > 0.0)) return who + format(": k_m = %g must be > 0 [N m s^2]", km);
+  if (!vehicle_finite(km) || !(km > 0.0)) {
+    return who + format(": k_m = %g must be > 0 [N m s^2]", km);
+  }
   if (!vehicle_finite(I) || I < 0.0) {
     return who + format(": I_rotor = %g must be >= 0 [kg m^2]", I);
   }

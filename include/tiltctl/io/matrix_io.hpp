@@ -13,8 +13,9 @@
 /// - entries are numbers in any C format (`1`, `-2.5e-3`, `.5`, `0x1.8p3`); `inf`, `-inf` and
 ///   `nan` (any case) are refused unless `MatrixReadOptions::allow_non_finite` is set (a gain
 ///   or model matrix with them is never meant; `write_matrix` writes them, so a round trip of
-///   such a matrix reads with the option). A literal too large for the scalar type (`1e999`), or so small that it
-///   would round to zero (`1e-400`), is an error, never silently inf or 0; subnormals are fine;
+///   such a matrix reads with the option). A literal too large for the scalar type
+///   (`1e999`), or so small that it would round to zero (`1e-400`), is an error, never
+///   silently inf or 0; subnormals are fine;
 /// - an empty matrix (0×n, n×0) has no rows to write: `write_matrix` writes only comments
 ///   (including `# empty 0x3 matrix`), and a text without rows reads as an empty matrix only
 ///   when the caller expects zero rows or zero columns; otherwise it is an error.

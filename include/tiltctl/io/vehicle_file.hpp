@@ -165,7 +165,8 @@ bool read_vehicle_table(TomlFieldReader& rd, const toml::table& t, VehicleDescri
   if (!name_problem.empty()) return rd.fail(t.get("name")->source(), "vehicle.name", name_problem);
   if (!rd.number(t, "mass", p, out.mass, true)) return false;
   // The model's own checks (dynamics/vehicle.hpp), reported at the key.
-  const std::string mass_problem = tiltctl::detail::check_vehicle_mass(static_cast<double>(out.mass));
+  const std::string mass_problem =
+      tiltctl::detail::check_vehicle_mass(static_cast<double>(out.mass));
   if (!mass_problem.empty()) return rd.fail(t.get("mass")->source(), "vehicle.mass", mass_problem);
   const toml::node* in = t.get("inertia");
   if (in == nullptr) return rd.fail(t.source(), "vehicle.inertia", "missing; give the 3x3 inertia "
@@ -194,7 +195,8 @@ bool read_vehicle_table(TomlFieldReader& rd, const toml::table& t, VehicleDescri
   const std::string inertia_problem = tiltctl::detail::check_vehicle_inertia(J);
   if (!inertia_problem.empty()) return rd.fail(in->source(), "vehicle.inertia", inertia_problem);
   // make_vehicle factors J in Scalar: a description that reads must build (float included).
-  if (Eigen::LLT<Matrix<Scalar, 3, 3>>(Scalar(0.5) * (J + J.transpose())).info() != Eigen::Success) {
+  const Matrix<Scalar, 3, 3> Js = Scalar(0.5) * (J + J.transpose());
+  if (Eigen::LLT<Matrix<Scalar, 3, 3>>(Js).info() != Eigen::Success) {
     return rd.fail(in->source(), "vehicle.inertia",
                    std::string("is not positive definite in ") + scalar_name<Scalar>() +
                        "; give the 3x3 inertia about the CG [kg m^2]");
@@ -358,7 +360,8 @@ bool read_rotor_table(TomlFieldReader& rd, const toml::table& t, int i, VehicleF
   if (static_cast<double>(position.norm()) > kRotorDistanceMax) {
     return rd.fail(t.get("position")->source(), p + ".position",
                    tiltctl::detail::format("is %g m from the CG; at most %g m",
-                                           static_cast<double>(position.norm()), kRotorDistanceMax));
+                                           static_cast<double>(position.norm()),
+                                           kRotorDistanceMax));
   }
   const V3 a = has_axis ? to_flu(vec3(axis)) : V3::UnitZ();
   std::int64_t spin = 0;

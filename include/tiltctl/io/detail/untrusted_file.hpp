@@ -149,8 +149,9 @@ inline Result<std::string> read_text_file(const std::string& path,
     contents.append(buf, static_cast<std::size_t>(n));
     if (contents.size() > cap) {
       ::close(fd);
-      return fail(shown + ": more than " + format_size(cap) + " (the file grew while it was read); " +
-                  "the cap for " + limit.kind + " is " + format_size(cap));
+      return fail(shown + ": more than " + format_size(cap) +
+                  " (the file grew while it was read); the cap for " + limit.kind + " is " +
+                  format_size(cap));
     }
   }
   ::close(fd);
