@@ -186,9 +186,11 @@ int run_sequence(const tiltctl::io::QpSequence<double>& seq, const QpOptions& op
   return all_ok ? kExitOk : kExitFailure;
 }
 
-int run_qp(const QpOptions& opt) {
-  const auto text = tiltctl::io::detail::read_text_file(opt.file);
+int run_qp(const QpOptions& given) {
+  const auto text = tiltctl::io::detail::read_text_file(given.file, tiltctl::io::kQpFileLimit);
   if (!text.ok()) return bad_input(text.message());
+  QpOptions opt = given;  // from here on, messages show the path with its control bytes escaped
+  opt.file = tiltctl::io::detail::escape_unsafe(given.file);
   std::size_t line = 0;
   switch (detect_kind(text.value(), line)) {
     case QpFileKind::Problem: {

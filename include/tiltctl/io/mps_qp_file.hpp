@@ -217,9 +217,9 @@ Result<QpProblem<Scalar>> parse_mps_qp(std::string_view text, const std::string&
 /// apply); messages name `path`.
 template <class Scalar = double>
 Result<QpProblem<Scalar>> read_mps_qp(const std::string& path, MpsQpInfo* info = nullptr) {
-  Result<std::string> text = detail::read_text_file(path);
+  Result<std::string> text = detail::read_text_file(path, kQpFileLimit);
   if (!text.ok()) return Result<QpProblem<Scalar>>::failure(text.status(), text.message());
-  return parse_mps_qp<Scalar>(text.value(), path, info);
+  return parse_mps_qp<Scalar>(text.value(), detail::escape_unsafe(path), info);
 }
 
 }  // namespace tiltctl::io
