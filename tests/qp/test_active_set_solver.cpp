@@ -304,10 +304,17 @@ TEST_CASE("statuses: NonConvex, InvalidArgument, MaxIterations, Cycling", "[qp][
     Mat H = Mat::Identity(3, 3);
     H(2, 2) = -1.0;
     CHECK(s.setup(H, Mat::Zero(0, 3)) == Status::NonConvex);
-    H(2, 2) = 0.0;
-    CHECK(s.setup(H, Mat::Zero(0, 3)) == Status::NonConvex);
     CHECK(s.solve(Vec::Zero(3), Vec::Zero(3), Vec::Ones(3), Vec(), Vec()) ==
           Status::InvalidArgument);
+    // A zero eigenvalue: refused when the proximal iterations are switched off, else solved
+    // (tests/qp/test_semidefinite.cpp).
+    H(2, 2) = 0.0;
+    ActiveSetSolver<double>::Settings no_prox;
+    no_prox.proximal_epsilon = 0.0;
+    CHECK(s.setup(H, Mat::Zero(0, 3), no_prox) == Status::NonConvex);
+    CHECK(s.setup_message().find("semidefinite") != std::string::npos);
+    CHECK(s.setup(H, Mat::Zero(0, 3)) == Status::Ok);
+    CHECK(s.proximal());
   }
   SECTION("bad setup data") {
     Mat H = p.H;

@@ -18,8 +18,10 @@ struct ActiveSetSettings {
   /// exchanged). solve() returns MaxIterations when it is hit; iterations() never exceeds it.
   int max_iterations = 1000;
 
-  /// Primal feasibility: constraint r counts as violated when its violation exceeds
-  /// tolerance * (1 + |bound_r| + ||a_r|| * ||x||_inf).
+  /// Primal feasibility, each constraint on its own scale: bound i holds when
+  /// x_i <= ub_i + tolerance * (1 + |ub_i|) (and likewise at lb_i); row j when its violation
+  /// is at most tolerance * (1 + |bound_j| + |a_j|'|x|), the rounding error of a_j'x. Never
+  /// scaled by an unrelated entry.
   Scalar tolerance = std::is_same<Scalar, float>::value ? Scalar(1e-5) : Scalar(1e-10);
 
   /// Dual feasibility: a working-set multiplier of the wrong sign blocks only when it is wrong
@@ -47,6 +49,17 @@ struct ActiveSetSettings {
   /// Saves primal points and scans, the dominant cost of an iteration, when many
   /// constraints become active at once (after a set-point step); 1 is the classic method.
   int additions_per_step = 3;
+
+  /// Semidefinite H (an eigenvalue of the equilibrated H within n eps lambda_max of 0): the
+  /// proximal-point iterations solve inner QPs with H + eps I, eps = proximal_epsilon *
+  /// max(lambda_max, 1) of the equilibrated H (whose diagonal is ~1). Range [0, 1);
+  /// 0 refuses such an H in setup() (NonConvex). Larger: better-conditioned inner QPs, more
+  /// iterations.
+  Scalar proximal_epsilon = std::is_same<Scalar, float>::value ? Scalar(1e-3) : Scalar(1e-6);
+
+  /// Cap on proximal-point iterations per solve (each is one warm-started inner solve; all
+  /// share max_iterations). solve() returns NotConverged when it is hit. >= 1.
+  int proximal_iterations = 100;
 };
 
 }  // namespace tiltctl::qp

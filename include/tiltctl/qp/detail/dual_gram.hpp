@@ -43,7 +43,7 @@ class DualGram {
   Status compute(const MatrixNvNv& H, const MatrixNcNv& A) {
     const Index n = H.rows(), m = A.rows();
     const Scalar eps = std::numeric_limits<Scalar>::epsilon();
-    H_ = Scalar(0.5) * (H + H.transpose());
+    H_ = Scalar(0.5) * H + Scalar(0.5) * H.transpose();  // (H + H' may overflow)
     hmax_ = H_.cwiseAbs().maxCoeff();
     Eigen::LLT<MatrixNvNv> llt(H_);
     if (llt.info() != Eigen::Success) return Status::NonConvex;
@@ -71,8 +71,12 @@ class DualGram {
       AHinvAt_.resize(0, 0);
     }
     row_norm_.resize(n + m);
-    for (Index i = 0; i < n; ++i) row_norm_(i) = Scalar(1);
-    for (Index j = 0; j < m; ++j) row_norm_(n + j) = A.row(j).norm();
+    row_norm1_.resize(n + m);
+    for (Index i = 0; i < n; ++i) row_norm_(i) = row_norm1_(i) = Scalar(1);
+    for (Index j = 0; j < m; ++j) {
+      row_norm_(n + j) = A.row(j).norm();
+      row_norm1_(n + j) = A.row(j).template lpNorm<1>();
+    }
     n_ = n;
     m_ = m;
     return Status::Ok;
@@ -152,8 +156,15 @@ class DualGram {
     for (Index j = 0; j < m_; ++j) Ax(j) = At_.col(j).dot(x);
   }
 
+  /// |a_j|'|x| (the scale of the rounding error of a_j' x).
+  Scalar abs_row_dot(Index j, const VectorNv& x) const noexcept {
+    return At_.col(j).cwiseAbs().dot(x.cwiseAbs());
+  }
+
   /// ||c_r||: 1 for bounds.
   Scalar row_norm(Index r) const noexcept { return row_norm_(r); }
+  /// ||c_r||_1: 1 for bounds.
+  Scalar row_norm1(Index r) const noexcept { return row_norm1_(r); }
   /// max |H_ij|.
   Scalar hmax() const noexcept { return hmax_; }
 
@@ -174,6 +185,7 @@ class DualGram {
   MatrixNcNc AHinvAt_;   ///< (m×m) A H^{-1} A': G of row pairs
   MatrixNvNc At_;        ///< (n×m) A', for exact row values
   VectorRows row_norm_;  ///< (n+m) ||c_r||
+  VectorRows row_norm1_;  ///< (n+m) ||c_r||_1
   Scalar hmax_ = Scalar(0);
 };
 
