@@ -436,6 +436,37 @@ TEST_CASE("Mpc: every QP failure applies the reported fallback", "[mpc][controll
   CHECK(none.output().fallback);
 }
 
+TEST_CASE("Mpc: never a non-finite command, whatever finite data it is given",
+          "[mpc][controller][fallback]") {
+  // References and states up to the edge of the double range: the QP's linear term grows
+  // until it overflows; every step either solves with a finite command or reports the QP's
+  // status (InvalidArgument, NotConverged, ...) with the clipped fallback.
+  const Problem p = mpc_test::thesis_problem();
+  tiltctl::mpc::Mpc<double, 8, 2, 2, 12, 12> mpc;
+  REQUIRE(mpc.setup(p).ok());
+  int ok = 0, fallbacks = 0;
+  for (const double mag : {1e10, 1e100, 1e200, 1e300, 1e308}) {
+    for (const double sign : {1.0, -1.0}) {
+      const Eigen::Vector2d r(sign * mag, -sign * mag);
+      Eigen::Matrix<double, 8, 1> x = Eigen::Matrix<double, 8, 1>::Zero();
+      x(1) = sign * mag;
+      for (int k = 0; k < 2; ++k) {
+        const Status st = k == 0 ? mpc.step(Eigen::Matrix<double, 8, 1>::Zero().eval(),
+                                            Eigen::Vector2d(0.1, 0.0), r)
+                                 : mpc.step(x, Eigen::Vector2d(0.1, 0.0), Eigen::Vector2d::Zero());
+        INFO("magnitude " << mag << " sign " << sign << " case " << k);
+        CHECK(mpc.output().u.allFinite());
+        CHECK(mpc.output().du.allFinite());
+        CHECK((st == Status::Ok) == !mpc.output().fallback);
+        CHECK(mpc.output().status == st);
+        (st == Status::Ok ? ok : fallbacks) += 1;
+      }
+    }
+  }
+  CHECK(ok > 0);
+  CHECK(fallbacks > 0);
+}
+
 TEST_CASE("Mpc: setup refuses fixed sizes that do not match the problem", "[mpc][controller]") {
   const Problem p = mpc_test::thesis_problem();
   tiltctl::mpc::Mpc<double, 8, 2, 2, 12, 10> wrong_rows;

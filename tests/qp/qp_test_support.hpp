@@ -1,7 +1,8 @@
 #pragma once
 
 // Independent checks for the QP tests: a problem container, a seeded generator and the KKT
-// residuals computed from the original data (H, f, A, bounds), never from solver internals.
+// residuals computed from the original data (H, f, A, bounds), never from solver internals
+// (by the independent checker of kkt_checker.hpp).
 
 #include <algorithm>
 #include <cmath>
@@ -11,6 +12,8 @@
 #include <vector>
 
 #include <Eigen/Dense>
+
+#include "kkt_checker.hpp"
 
 namespace qp_test {
 
@@ -25,44 +28,25 @@ struct Problem {
   int m() const { return static_cast<int>(A.rows()); }
 };
 
-/// Scaled KKT residuals of (x, multipliers) for `p`; multipliers > 0 at the upper side.
+/// KKT residuals of (x, multipliers) for `p` by the independent checker (kkt_checker.hpp:
+/// each condition on its own scale); multipliers > 0 at the upper side. Non-finite: +inf.
 struct Kkt {
   double stationarity = 0, primal = 0, dual = 0, complementarity = 0;
+  bool finite = true;
   double max() const {
+    if (!finite) return kInf;
     return std::max(std::max(stationarity, primal), std::max(dual, complementarity));
   }
 };
 
 inline Kkt kkt(const Problem& p, const Vec& x, const Vec& yb, const Vec& ya) {
+  const kkt_check::Residuals r = kkt_check::check(p.H, p.f, p.A, p.lb, p.ub, p.lbA, p.ubA, x, yb, ya);
   Kkt k;
-  const Vec Hx = p.H * x;
-  const Vec Aty = p.m() > 0 ? Vec(p.A.transpose() * ya) : Vec::Zero(p.n());
-  const Vec r = Hx + p.f + yb + Aty;
-  const double s_scale =
-      1.0 + std::max({Hx.lpNorm<Eigen::Infinity>(), p.f.lpNorm<Eigen::Infinity>(),
-                      yb.lpNorm<Eigen::Infinity>(), Aty.lpNorm<Eigen::Infinity>()});
-  k.stationarity = r.lpNorm<Eigen::Infinity>() / s_scale;
-  const double xmax = x.lpNorm<Eigen::Infinity>();
-  double ymax = 0;
-  if (p.n() > 0) ymax = std::max(ymax, yb.lpNorm<Eigen::Infinity>());
-  if (p.m() > 0) ymax = std::max(ymax, ya.lpNorm<Eigen::Infinity>());
-  auto one = [&](double val, double lo, double hi, double y, double anorm) {
-    const double bmag =
-        std::max(std::isfinite(lo) ? std::abs(lo) : 0.0, std::isfinite(hi) ? std::abs(hi) : 0.0);
-    const double scale = 1.0 + bmag + anorm * xmax;
-    const double viol = std::max({0.0, lo - val, val - hi});
-    k.primal = std::max(k.primal, viol / scale);
-    // A positive multiplier belongs to a finite upper side, a negative one to a finite lower.
-    if (y > 0 && !std::isfinite(hi)) k.dual = std::max(k.dual, y / (1.0 + ymax));
-    if (y < 0 && !std::isfinite(lo)) k.dual = std::max(k.dual, -y / (1.0 + ymax));
-    double gap = 0;
-    if (y > 0 && std::isfinite(hi)) gap = y * std::abs(hi - val);
-    if (y < 0 && std::isfinite(lo)) gap = -y * std::abs(val - lo);
-    k.complementarity = std::max(k.complementarity, gap / ((1.0 + ymax) * scale));
-  };
-  for (int i = 0; i < p.n(); ++i) one(x(i), p.lb(i), p.ub(i), yb(i), 1.0);
-  const Vec Ax = p.m() > 0 ? Vec(p.A * x) : Vec();
-  for (int j = 0; j < p.m(); ++j) one(Ax(j), p.lbA(j), p.ubA(j), ya(j), p.A.row(j).norm());
+  k.stationarity = r.stationarity;
+  k.primal = r.primal;
+  k.dual = r.sign;
+  k.complementarity = r.complementarity;
+  k.finite = r.finite;
   return k;
 }
 

@@ -114,3 +114,57 @@ TEST_CASE("QP solve allocates nothing (dynamic sizes, every exit path)", "[qp][r
     CHECK((st == Status::MaxIterations || st == Status::Ok));
   }
 }
+
+TEST_CASE("QP solve takes views without copies: .head(), Map, fixed vectors", "[qp][runtime]") {
+  REQUIRE(sequence().ok());
+  const auto& seq = sequence().value();
+  tiltctl::qp::ActiveSetSolver<double> dynamic;
+  REQUIRE(dynamic.setup(seq.H, seq.A) == Status::Ok);
+  tiltctl::qp::ActiveSetSolver<double, 12, 12> fixed;
+  REQUIRE(fixed.setup(seq.H, seq.A) == Status::Ok);
+  // One buffer holding f, lb, ub, lbA, ubA back to back (as a caller's workspace might), a
+  // longer vector of which only the head is the QP's, and fixed-size copies.
+  const auto& q = seq.qps[42];
+  Eigen::VectorXd packed(60), longer(20);
+  packed << q.f, q.lb, q.ub, q.lbA, q.ubA;
+  longer.setConstant(99.0);
+  longer.head(12) = q.f;
+  const Eigen::Matrix<double, 12, 1> f12 = q.f, lb12 = q.lb, ub12 = q.ub, lbA12 = q.lbA,
+                                     ubA12 = q.ubA;
+  const Eigen::Map<const Eigen::VectorXd> mf(packed.data(), 12), mlb(packed.data() + 12, 12),
+      mub(packed.data() + 24, 12), mlbA(packed.data() + 36, 12), mubA(packed.data() + 48, 12);
+  Status s1, s2, s3, s4;
+  Eigen::VectorXd x1, x2, x3, x4;
+  {
+    tiltctl_test::NoAllocationScope guard;
+    s1 = dynamic.solve(longer.head(12), packed.segment(12, 12), packed.segment(24, 12),
+                       packed.segment(36, 12), packed.segment(48, 12));
+    REQUIRE(guard.release() == 0);
+  }
+  x1 = dynamic.x();
+  {
+    tiltctl_test::NoAllocationScope guard;
+    s2 = dynamic.solve(mf, mlb, mub, mlbA, mubA);
+    REQUIRE(guard.release() == 0);
+  }
+  x2 = dynamic.x();
+  {
+    tiltctl_test::NoAllocationScope guard;
+    s3 = dynamic.solve(f12, lb12, ub12, lbA12, ubA12);  // fixed vectors, Dynamic solver
+    REQUIRE(guard.release() == 0);
+  }
+  x3 = dynamic.x();
+  {
+    tiltctl_test::NoAllocationScope guard;
+    s4 = fixed.solve(longer.head<12>(), mlb, mub, packed.segment<12>(36), mubA);
+    REQUIRE(guard.release() == 0);
+  }
+  x4 = fixed.x();
+  CHECK(s1 == Status::Ok);
+  CHECK(s2 == Status::Ok);
+  CHECK(s3 == Status::Ok);
+  CHECK(s4 == Status::Ok);
+  CHECK((x1 - x2).lpNorm<Eigen::Infinity>() == 0.0);
+  CHECK((x1 - x3).lpNorm<Eigen::Infinity>() == 0.0);
+  CHECK((x1 - x4).lpNorm<Eigen::Infinity>() < 1e-12 * (1.0 + x1.lpNorm<Eigen::Infinity>()));
+}

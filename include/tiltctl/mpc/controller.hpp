@@ -108,9 +108,9 @@ class Mpc {
     if (st != Status::Ok)
       return Result<MpcSizes>::failure(
           st, tiltctl::detail::format(
-                  "Mpc: the QP solver refused the condensed problem (%s)%s", to_string(st),
-                  st == Status::NonConvex ? ": H is not numerically positive definite; raise R"
-                                          : ": check the QP settings"));
+                  "Mpc: the QP solver refused the condensed problem (%s): %s%s", to_string(st),
+                  solver_.setup_message().c_str(),
+                  st == Status::NonConvex ? "; raise R" : ""));
     n_ = c.n, m_ = c.m, p_ = c.p, nv_ = c.nv, nc_ = c.nc, nu_ = Eigen::Index(c.Nu) * c.m;
     Nx_ = c.Nx, Nu_ = c.Nu, q_ = c.q;
     inner_loop_ = c.inner_loop;
@@ -294,9 +294,12 @@ class Mpc {
     const Status st = solver_.solve(f_, lb_, ub_, lbA_, ubA_);
     out_.qp_status = st;
     out_.iterations = solver_.iterations();
-    if (st != Status::Ok) {
+    // Any non-Ok status (NotConverged included: overflow, an inaccurate or unbounded
+    // result) applies the fallback; an Ok result is finite (the solver guarantees it, and
+    // the command is checked once more, so that no non-finite command is ever applied).
+    if (st != Status::Ok || !solver_.x().head(m_).allFinite()) {
       fallback_from(xi_.tail(m_), true);
-      return out_.status = st;
+      return out_.status = st != Status::Ok ? st : Status::NotConverged;
     }
     // First move only (receding horizon, eq 8.33).
     out_.du = solver_.x().head(m_);

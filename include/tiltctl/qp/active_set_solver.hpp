@@ -169,7 +169,9 @@ class ActiveSetSolver {
     status_ = load(f, lb, ub, lbA, ubA);
     if (status_ != Status::Ok) {
       core_.reset_working_set();
-      detail_ = "invalid argument: no setup, wrong sizes, NaN, or lb > ub";
+      detail_ = status_ == Status::NotConverged
+                    ? "overflow: f or a bound is out of range in the equilibrated units"
+                    : "invalid argument: no setup, wrong sizes, NaN, or lb > ub";
       return status_;
     }
     detail_ = "";
@@ -181,6 +183,10 @@ class ActiveSetSolver {
       status_ = detail::proximal_solve(core_, f_, epsilon_, settings_, center_, step_,
                                        hd_, iterations_, objective_, detail_);
     }
+    if (status_ == Status::NotConverged && detail_[0] == '\0')
+      detail_ = "inaccurate: the result failed verification (an active row off its bound, a "
+                "wrong-signed multiplier, or a violated constraint dropped as redundant; badly "
+                "scaled data)";
     unscale();
     if (status_ == Status::Ok && !(x_.allFinite() && mult_bounds_.allFinite() &&
                                    mult_rows_.allFinite() && std::isfinite(objective_))) {
@@ -261,6 +267,13 @@ class ActiveSetSolver {
       in.f = d_.cwiseProduct(f);
       in.lb = unit_.cwiseProduct(lb);
       in.ub = unit_.cwiseProduct(ub);
+      // Exact unless a value leaves the range: then the problem has no representable
+      // equilibrated form (nor, with |H x| ~ |f| / d, a representable KKT point).
+      bool range = in.f.allFinite();
+      for (Index i = 0; i < n_ && range; ++i)
+        range = std::isfinite(in.lb(i)) == std::isfinite(lb(i)) &&
+                std::isfinite(in.ub(i)) == std::isfinite(ub(i));
+      if (!range) return Status::NotConverged;
     } else {
       in.f = f;
       in.lb = lb;

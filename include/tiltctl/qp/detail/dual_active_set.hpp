@@ -151,6 +151,7 @@ class DualActiveSet {
     singular_ = false;
     full_step_ = false;
     ws_.excluded.setZero();
+    excluded_any_ = false;
   }
 
   Scalar lower(Index r) const noexcept { return r < n_ ? in.lb(r) : in.lbA(r - n_); }
@@ -231,6 +232,69 @@ class DualActiveSet {
     return true;
   }
 
+  /// After refinement: puts every active bound's variable on its bound, recomputes A x, and
+  /// checks that every active row holds to its tolerance (beyond_tolerance). Refinement
+  /// cannot always recover x: when |x| is far below |x_unc| (badly scaled data), the dual
+  /// path x = x_unc - H^{-1} C_W' lambda cancels down to the round-off of x_unc, and so do
+  /// the corrections. A vertex of bounds is then still exact; an active row that does not
+  /// hold means the result failed verification (false).
+  bool settle_active() noexcept {
+    const Index k = ws_.factor.size();
+    for (Index p = 0; p < k; ++p) {
+      const Index r = ws_.index(p);
+      if (r < n_) x_(r) = ws_.sense(p) > 0 ? in.ub(r) : in.lb(r);
+    }
+    gram_.a_times(x_, Ax_);
+    const Scalar xmax = x_.cwiseAbs().maxCoeff();
+    Scalar lmax = Scalar(0);
+    for (Index p = 0; p < k; ++p) lmax = std::max(lmax, std::abs(ws_.lambda(p)));
+    const Scalar dtol = settings_.dual_tolerance * (Scalar(1) + lmax);
+    for (Index p = 0; p < k; ++p) {
+      const Index r = ws_.index(p);
+      // The corrections may have flipped a multiplier's sign: no longer an optimum.
+      if (ws_.sense(p) != 0 && Scalar(ws_.sense(p)) * ws_.lambda(p) < -dtol) return false;
+      if (r < n_) continue;
+      const Scalar b = side_bound(r, ws_.sense(p) != 0 ? ws_.sense(p) : Index(-1));
+      if (beyond_tolerance(r, std::abs(b), std::abs(Ax_(r - n_) - b), xmax)) return false;
+    }
+    return true;
+  }
+
+  /// True when no working-set multiplier has the wrong sign beyond sqrt(dual_tolerance) with
+  /// each multiplier weighted by the norm of its normal, ||m_r|| = sqrt(G_rr): lambda_r ||m_r||
+  /// is the multiplier in the units of the objective, whatever the scale of c_r. (The
+  /// iteration's own test, relative to the largest unweighted multiplier, lets a row with a
+  /// tiny normal and a huge multiplier hide a wrong sign elsewhere.) O(k).
+  bool signs_hold() const noexcept {
+    const Index k = ws_.factor.size();
+    Scalar wmax = Scalar(0);
+    for (Index p = 0; p < k; ++p)
+      wmax = std::max(wmax, std::abs(ws_.lambda(p)) * std::sqrt(ws_.gamma(ws_.index(p))));
+    // A check for gross errors, so at the square root of the dual tolerance: the weights
+    // amplify the round-off of multipliers with long normals.
+    const Scalar dtol = std::sqrt(settings_.dual_tolerance) * (Scalar(1) + wmax);
+    for (Index p = 0; p < k; ++p) {
+      const Index s = ws_.sense(p);
+      if (s != 0 &&
+          Scalar(s) * ws_.lambda(p) * std::sqrt(ws_.gamma(ws_.index(p))) < -dtol)
+        return false;
+    }
+    return true;
+  }
+
+  /// True when every constraint left out of this solve as redundant (a dependent row whose
+  /// null direction failed the infeasibility check) holds at x to its tolerance.
+  bool excluded_hold() const noexcept {
+    const Scalar xmax = x_.cwiseAbs().maxCoeff();
+    for (Index r = 0; r < n_ + m_; ++r) {
+      if (ws_.excluded(r) == 0) continue;
+      const Scalar v = value(r), lo = lower(r), hi = upper(r);
+      if (v > hi && beyond_tolerance(r, std::abs(hi), v - hi, xmax)) return false;
+      if (v < lo && beyond_tolerance(r, std::abs(lo), lo - v, xmax)) return false;
+    }
+    return true;
+  }
+
   /// |c_r|'|x|: |x_i| for bound i, |a_j|'|x| for row j (the scale of the rounding error of
   /// c_r' x). O(1) for a bound, O(n) for a row.
   Scalar magnitude(Index r) const noexcept {
@@ -264,9 +328,12 @@ class DualActiveSet {
       const Scalar b = ws_.sense(p) != 0 ? side_bound(r, ws_.sense(p)) : lower(r);
       gram_.row_axpy(r, y, u_);
       gap += y * b;
-      scale += std::abs(y) * (Scalar(1) + std::abs(b) + gram_.row_norm(r) * xmax);
+      const Scalar unit = r < n_ ? in.unit(r) : Scalar(1);
+      scale += std::abs(y) * (unit + std::abs(b) + gram_.row_norm(r) * xmax);
     }
-    const Scalar residual = u_.template lpNorm<1>() * (Scalar(1) + xmax);
+    // |y' C x| <= sum_i |(C'y)_i| (unit_i + ||x||_inf) for x of the current size.
+    Scalar residual = Scalar(0);
+    for (Index i = 0; i < n_; ++i) residual += std::abs(u_(i)) * (in.unit(i) + xmax);
     return gap + residual < -settings_.tolerance * scale;
   }
 
@@ -366,6 +433,7 @@ class DualActiveSet {
           const Index r = ws_.index(k - 1);
           ws_.position(r) = -1;
           ws_.excluded(r) = 1;
+          excluded_any_ = true;
           ws_.pop_back();
           singular_ = false;
           ++stall;
@@ -455,9 +523,14 @@ class DualActiveSet {
         // is ill-conditioned or its constraints are not met to round-off.
         gram_.a_times(x_, Ax_);
         values_exact_ = true;
-        if (ws_.ill_conditioned() || !active_residual_small()) refine();
+        if (ws_.ill_conditioned() || !active_residual_small()) {
+          refine();
+          if (!settle_active()) return Status::NotConverged;
+        }
         r = most_violated(sense);
-        if (r < 0) return Status::Ok;
+        if (r < 0)
+          return (excluded_any_ && !excluded_hold()) || !signs_hold() ? Status::NotConverged
+                                                                      : Status::Ok;
       }
       if (iterations_ >= max_it) return Status::MaxIterations;
       ++iterations_;
@@ -522,6 +595,7 @@ class DualActiveSet {
   bool keep_working_set_ = false;
   bool singular_ = false;
   bool full_step_ = false;
+  bool excluded_any_ = false;  ///< a constraint was left out as redundant in this solve
   bool values_exact_ = false;  ///< Ax_ computed from A (not from the precomputed products)
   Status status_ = Status::InvalidArgument;
   int iterations_ = 0;

@@ -62,8 +62,8 @@ bool certifies_unbounded(const DualActiveSet<Scalar, Nv, Nc>& core, const Vector
 /// Run time: proximal-point iterations on the problem in core.in with the linear term f
 /// (the solver's units), core set up with H + eps I. `center` holds the previous solution
 /// (the first centre when the working set is kept, else 0 is used) and receives x; `step`
-/// and `hd` are scratch (n). Ok when eps |step_i| unit_i <= tolerance (1 + max_i |f_i| unit_i +
-/// max_i |(H x)_i| unit_i) (stationarity in the caller's units); NotConverged when the
+/// and `hd` are scratch (n). Ok when eps |step_i| <= tolerance (d_i + |f_i| + |(H x)_i|) for
+/// every i (stationarity of component i on its own scale, in the caller's units); NotConverged when the
 /// objective is unbounded below (certifies_unbounded) or after Settings::proximal_iterations
 /// iterations; another status of an inner solve ends the iterations with it.
 /// `objective` = 1/2 x'Hx + f'x, `iterations` = inner iterations in all.
@@ -86,18 +86,21 @@ Status proximal_solve(DualActiveSet<Scalar, Nv, Nc>& core, const Vector<Scalar, 
     center = core.x();
     const auto& unit = core.in.unit;
     const auto& hx = core.hx();  // (H + eps I) x
-    Scalar residual = Scalar(0), scale = Scalar(1);
+    // Stationarity component by component, in the caller's units (row i of the scaled
+    // condition is d_i times the caller's): eps |step_i| <= tol (d_i + |f_i| + |(H x)_i|).
+    bool converged = true, finite = true;
     for (Eigen::Index i = 0; i < n; ++i) {
-      residual = std::max(residual, eps * std::abs(step(i)) * unit(i));
-      scale = std::max(scale, std::abs(f(i)) * unit(i));
-      scale = std::max(scale, std::abs(hx(i) - eps * center(i)) * unit(i));
+      const Scalar r = eps * std::abs(step(i));
+      const Scalar scale = Scalar(1) / unit(i) + std::abs(f(i)) + std::abs(hx(i) - eps * center(i));
+      finite = finite && std::isfinite(r);
+      converged = converged && r <= settings.tolerance * scale;
     }
-    if (residual <= settings.tolerance * scale) break;
-    if (!std::isfinite(residual)) {
+    if (!finite) {
       st = Status::NotConverged;
       detail = "overflow: the proximal iterations left the representable range";
       break;
     }
+    if (converged) break;
     if (k + 1 >= settings.proximal_iterations) {
       st = Status::NotConverged;
       detail = "proximal iterations did not converge (semidefinite H; raise "
