@@ -203,7 +203,8 @@ class DualActiveSet {
         const Index r = ws_.index(p);
         const Scalar b = side_bound(r, ws_.sense(p));
         ws_.scratch(p) = value(r) - b;
-        small = small && std::abs(ws_.scratch(p)) <= Scalar(4) * eps * (std::abs(b) + magnitude(r));
+        small = small && std::abs(ws_.scratch(p)) <=
+                             Scalar(4) * eps * (std::abs(b) + quick_magnitude(r, xmax));
       }
       if (small) return;
       // h = H^{-1} r_s in w_; G_W dl = r_p - C_W h; dx = -(h + H^{-1} C_W' dl).
@@ -220,16 +221,26 @@ class DualActiveSet {
   }
 
   /// True when every working-set constraint holds to a few ulps at x (with exact row values).
-  /// (The rounding error of c_r' x is a few eps * magnitude(r) + eps |b|: a bound's value is
+  /// (The rounding error of c_r' x is a few eps * |c_r|'|x| + eps |b|: a bound's value is
   /// x_i itself, so that a small bound is held to its own precision.)
   bool active_residual_small() const noexcept {
     const Scalar eps = std::numeric_limits<Scalar>::epsilon();
+    const Scalar xmax = x_.cwiseAbs().maxCoeff();
     for (Index p = 0; p < ws_.factor.size(); ++p) {
       const Index r = ws_.index(p);
       const Scalar b = side_bound(r, ws_.sense(p));
-      if (std::abs(value(r) - b) > Scalar(4) * eps * (std::abs(b) + magnitude(r))) return false;
+      if (std::abs(value(r) - b) > Scalar(4) * eps * (std::abs(b) + quick_magnitude(r, xmax)))
+        return false;
     }
     return true;
+  }
+
+  /// An O(1) stand-in for magnitude(r) where refinement decides whether to go on: exact for
+  /// a bound, the upper bound ||a_j||_1 ||x||_inf for a row (the exact |a_j|'|x| would cost
+  /// n per active row at every refinement; the acceptance of the result, settle_active()
+  /// and most_violated(), uses the exact row tolerance).
+  Scalar quick_magnitude(Index r, Scalar xmax) const noexcept {
+    return r < n_ ? std::abs(x_(r)) : gram_.row_norm1(r) * xmax;
   }
 
   /// After refinement: puts every active bound's variable on its bound, recomputes A x, and
