@@ -567,17 +567,19 @@ TEST_CASE("RankTolerance is honoured", "[core][controllability]") {
   CHECK(def.boundary > 0.0);
   CHECK(def.boundary < 1e-6);
   SECTION("pbh: a weakly controllable mode is lost under a loose tolerance") {
-    const MatrixXd A = diag({0.5, 2.0});
-    const Eigen::Vector2d B(1.0, 1e-7);  // lambda = 2 reached through 1e-7
+    // One input and two modes 1e-7 apart: weakly controllable whatever the units (a small
+    // entry of B alone is only a unit and is balanced away; see test_balance.cpp).
+    const MatrixXd A = diag({2.0, 2.0 + 1e-7});
+    const Eigen::Vector2d B(1.0, 1.0);
     CHECK(lost_modes(A, B, TimeDomain::Discrete).empty());
     RankTolerance<double> loose;
     loose.pbh = 1e-4;
     const auto lost = lost_modes(A, B, TimeDomain::Discrete, loose);
     REQUIRE(lost.size() == 1);
-    CHECK(lost[0].eigenvalue == cd(2.0, 0.0));
+    CHECK(std::abs(lost[0].eigenvalue - cd(2.0, 0.0)) < 1e-6);
     CHECK(lost[0].sigma_min > def.pbh);
     CHECK(lost[0].sigma_min <= loose.pbh);
-    CHECK(hidden_modes(A, Eigen::RowVector2d(1.0, 1e-7), TimeDomain::Discrete, loose)
+    CHECK(hidden_modes(A, Eigen::RowVector2d(1.0, 1.0), TimeDomain::Discrete, loose)
               .size() == 1);
   }
   SECTION("boundary: how close to the unit circle / imaginary axis is 'on' it") {

@@ -12,6 +12,7 @@
 #include <Eigen/SVD>
 
 #include "tiltctl/core/c2d.hpp"
+#include "tiltctl/core/detail/balance.hpp"
 #include "tiltctl/core/types.hpp"
 
 namespace tiltctl {
@@ -26,7 +27,8 @@ enum class TimeDomain : std::uint8_t {
 template <class Scalar>
 struct RankTolerance {
   /// Relative tolerance of the PBH test: a mode is lost when the smallest singular value of
-  /// [A - lambda I, B] (columns of B scaled to unit norm) is below `pbh * max(1, ||A||)`.
+  /// [A - lambda I, B] of the balanced pair (docs/control.md; B's columns at unit norm) is
+  /// below `pbh * max(1, ||A||)`, A balanced.
   Scalar pbh = Scalar(100) * std::pow(Eigen::NumTraits<Scalar>::epsilon(), Scalar(2) / Scalar(3));
   /// A mode counts as "on the boundary" (unit circle / imaginary axis) within this distance.
   Scalar boundary = std::sqrt(Eigen::NumTraits<Scalar>::epsilon());
@@ -120,14 +122,26 @@ std::vector<LostMode<Scalar>> uncontrollable_modes(const MatrixX<Scalar>& A,
   std::vector<LostMode<Scalar>> lost;
   const Eigen::Index n = A.rows();
   if (n == 0) return lost;
-  const MatrixX<W> Aw = A.template cast<W>();
-  // Scale B's columns: the rank of [A - lambda I, B] does not depend on it, the test's
-  // conditioning does (Bd of a 50 Hz model has entries of 1e-6 next to ones in Ad).
+  // Balance first (a diagonal similarity by powers of two, exact): the rank of
+  // [A - lambda I, B] does not depend on the units of x and u, the conditioning of its
+  // numerical test does (a state in units x1e6 makes A's entries 1e6 apart; Bd of a 50 Hz
+  // model has entries of 1e-6 next to ones in Ad).
+  const MatrixX<W> A0 = A.template cast<W>();
+  MatrixX<W> B0 = B.template cast<W>();
+  for (Eigen::Index j = 0; j < B0.cols(); ++j) {  // exactly, so that B's units cannot matter
+    const W c = B0.col(j).cwiseAbs().sum();
+    if (c > W(0)) B0.col(j) /= c;
+  }
+  const detail::Balance<W> bal = detail::balance_pair<W>(A0, B0);
+  const MatrixX<W> Aw =
+      bal.d.cwiseInverse().asDiagonal() * A0 * bal.d.asDiagonal();
+  const MatrixX<W> Bb = bal.d.cwiseInverse().asDiagonal() * B0 * bal.e.asDiagonal();
+  // Then B's columns at unit 2-norm (rank-neutral), the scale the tolerance refers to.
   MatrixX<W> Bs(n, B.cols());
   Eigen::Index kept = 0;
   for (Eigen::Index j = 0; j < B.cols(); ++j) {
-    const W nj = B.col(j).template cast<W>().norm();
-    if (nj > W(0)) Bs.col(kept++) = B.col(j).template cast<W>() / nj;
+    const W nj = Bb.col(j).norm();
+    if (nj > W(0)) Bs.col(kept++) = Bb.col(j) / nj;
   }
   Bs.conservativeResize(n, kept);
   const W scale = std::max(W(1), Aw.norm());
