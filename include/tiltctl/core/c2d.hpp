@@ -9,6 +9,7 @@
 #include <Eigen/Core>
 #include <unsupported/Eigen/MatrixFunctions>
 
+#include "tiltctl/core/detail/balance.hpp"
 #include "tiltctl/core/detail/checks.hpp"
 #include "tiltctl/core/result.hpp"
 #include "tiltctl/core/state_space.hpp"
@@ -47,7 +48,12 @@ Result<DiscreteModel<Scalar>> c2d_zoh_dynamic(const MatrixX<Scalar>& A, const Ma
   MatrixX<W> M = MatrixX<W>::Zero(n + m, n + m);
   M.topLeftCorner(n, n) = A.template cast<W>() * W(Ts);
   M.topRightCorner(n, m) = B.template cast<W>() * W(Ts);
-  const MatrixX<W> E = M.exp();
+  // Balanced first (powers of two, exact: exp(D^-1 M D) = D^-1 exp(M) D): the scaling and
+  // squaring chooses its steps by the norm, which a change of units of x or u would inflate.
+  const Balance<W> bal = balance_pair<W>(M, MatrixX<W>(n + m, 0));
+  const MatrixX<W> Mb = bal.d.cwiseInverse().asDiagonal() * M * bal.d.asDiagonal();
+  const MatrixX<W> E =
+      bal.d.asDiagonal() * MatrixX<W>(Mb.exp()) * bal.d.cwiseInverse().asDiagonal();
   if (!E.allFinite()) {
     return R::failure(Status::NotConverged,
                       "c2d_zoh: the matrix exponential overflowed; reduce Ts or rescale A");

@@ -133,8 +133,7 @@ std::vector<LostMode<Scalar>> uncontrollable_modes(const MatrixX<Scalar>& A,
     if (c > W(0)) B0.col(j) /= c;
   }
   const detail::Balance<W> bal = detail::balance_pair<W>(A0, B0);
-  const MatrixX<W> Aw =
-      bal.d.cwiseInverse().asDiagonal() * A0 * bal.d.asDiagonal();
+  const MatrixX<W> Aw = bal.d.cwiseInverse().asDiagonal() * A0 * bal.d.asDiagonal();
   const MatrixX<W> Bb = bal.d.cwiseInverse().asDiagonal() * B0 * bal.e.asDiagonal();
   // Then B's columns at unit 2-norm (rank-neutral), the scale the tolerance refers to.
   MatrixX<W> Bs(n, B.cols());

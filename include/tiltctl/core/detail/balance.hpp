@@ -22,6 +22,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include <Eigen/Eigenvalues>
+
 #include "tiltctl/core/types.hpp"
 
 namespace tiltctl::detail {
@@ -108,7 +110,11 @@ Balance<W> balance_symplectic(const MatrixX<W>& A, const MatrixX<W>& G, const Ma
                               int max_sweeps = 40) {
   const Eigen::Index n = A.rows();
   Balance<W> bal{VectorX<W>::Ones(n), VectorX<W>()};
-  MatrixX<W> As = A, Gs = G, Hs = H;
+  // With G = 0 or H = 0 a common factor on D lowers the sum without bound (D^-1 A D does not
+  // see it): balance A alone then, as gebal would.
+  const bool pencil = G.cwiseAbs().maxCoeff() > W(0) && H.cwiseAbs().maxCoeff() > W(0);
+  MatrixX<W> As = A, Gs = pencil ? G : MatrixX<W>::Zero(n, n),
+             Hs = pencil ? H : MatrixX<W>::Zero(n, n);
   VectorX<int> exp_d = VectorX<int>::Zero(n);
   for (int sweep = 0; sweep < max_sweeps; ++sweep) {
     bool changed = false;
@@ -155,6 +161,18 @@ Balance<W> balance_symplectic(const MatrixX<W>& A, const MatrixX<W>& G, const Ma
     if (!changed) break;
   }
   return bal;
+}
+
+/// Eigenvalues of a real square matrix after balancing it (as LAPACK's geev does by default;
+/// Eigen's EigenSolver does not): a badly scaled matrix, T^-1 M T with T spread over 1e±6, has
+/// ill-conditioned eigenvalues in its own coordinates and well-conditioned ones balanced.
+template <class W>
+ComplexVectorX<W> balanced_eigenvalues(const MatrixX<W>& M) {
+  if (M.size() == 0) return ComplexVectorX<W>(0);
+  const Balance<W> bal = balance_pair<W>(M, MatrixX<W>(M.rows(), 0));
+  const MatrixX<W> Mb = bal.d.cwiseInverse().asDiagonal() * M * bal.d.asDiagonal();
+  Eigen::EigenSolver<MatrixX<W>> es(Mb, false);
+  return es.eigenvalues();
 }
 
 }  // namespace tiltctl::detail

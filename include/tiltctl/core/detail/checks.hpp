@@ -56,6 +56,20 @@ Scalar min_symmetric_eigenvalue(const MatrixX<Scalar>& M) {
   return es.eigenvalues().minCoeff();
 }
 
+/// S M S with S = diag(|M_ii|)^-1/2 rounded to powers of two (exact; 1 where M_ii = 0).
+template <class Scalar>
+MatrixX<Scalar> jacobi_scaled(const MatrixX<Scalar>& M) {
+  MatrixX<Scalar> Ms = M;
+  for (Eigen::Index i = 0; i < std::min(M.rows(), M.cols()); ++i) {
+    const double mii = std::abs(static_cast<double>(M(i, i)));
+    if (!(mii > 0.0) || !std::isfinite(mii)) continue;
+    const Scalar f = std::ldexp(Scalar(1), -static_cast<int>(std::round(0.5 * std::log2(mii))));
+    Ms.row(i) *= f;
+    Ms.col(i) *= f;
+  }
+  return Ms;
+}
+
 /// A weight: square, finite, symmetric; positive definite when `definite`, else semidefinite.
 template <class Scalar>
 std::string check_weight(const char* name, const MatrixX<Scalar>& M, Eigen::Index n,
@@ -70,12 +84,17 @@ std::string check_weight(const char* name, const MatrixX<Scalar>& M, Eigen::Inde
     return format("%s is not symmetric (relative defect %.3g)", name, symmetry_defect(M));
   }
   if (n == 0) return {};
+  // Decide on the Jacobi-scaled matrix S M S (S = diag(M_ii)^-1/2 by powers of two, exact):
+  // definiteness does not depend on the units of the weighted quantities, a test relative to
+  // the largest entry does (R = diag(1e12, 1e-12) is as definite as the identity).
+  const MatrixX<Scalar> Ms = jacobi_scaled(M);
   const double lmin = static_cast<double>(min_symmetric_eigenvalue(M));
-  const double scale = std::max(1e-300, static_cast<double>(M.cwiseAbs().maxCoeff()));
-  if (definite && !(lmin > tol * scale)) {
+  const double lmin_s = static_cast<double>(min_symmetric_eigenvalue(Ms));
+  const double scale = std::max(1e-300, static_cast<double>(Ms.cwiseAbs().maxCoeff()));
+  if (definite && !(lmin_s > tol * scale)) {
     return format("%s is not positive definite (smallest eigenvalue %.6g)", name, lmin);
   }
-  if (!definite && lmin < -tol * scale) {
+  if (!definite && lmin_s < -tol * scale) {
     return format("%s is not positive semidefinite (smallest eigenvalue %.6g)", name, lmin);
   }
   return {};
