@@ -133,3 +133,52 @@ TEST_CASE("design_lqe: float instantiation", "[control][lqe]") {
   CHECK((g.value().L.cast<double>() - Lref).cwiseAbs().maxCoeff() <
         1e-4 * Lref.cwiseAbs().maxCoeff());
 }
+
+TEST_CASE("design_lqe: C = [1e-9, 1] is a unit, not a lost mode; gains follow the units",
+          "[control][lqe][trust]") {
+  // The unstable mode 1.1 is seen only through 1e-9: with x1 measured in units of 1e-9 the
+  // same plant has C = [1, 1].
+  MatrixXd A(2, 2), C(1, 2), Qn = MatrixXd::Identity(2, 2), Rn(1, 1);
+  A << 1.1, 0.0, 0.0, 0.5;
+  C << 1e-9, 1.0;
+  Rn << 0.1;
+  const auto g = tiltctl::design_lqe(A, C, Qn, Rn);
+  INFO(g.message());
+  REQUIRE(g.ok());
+  CHECK(std::abs(g.value().observer_poles(0)) < 1.0);
+  // x = T x' with T = diag(1e-9, 1): A' = T^-1 A T, C' = C T, Qn' = T^-1 Qn T^-1, L' = T^-1 L.
+  const Eigen::Vector2d T(1e-9, 1.0);
+  const MatrixXd As = T.cwiseInverse().asDiagonal() * A * T.asDiagonal();
+  const MatrixXd Cs = C * T.asDiagonal();
+  const MatrixXd Qs = T.cwiseInverse().asDiagonal() * Qn * T.cwiseInverse().asDiagonal();
+  const auto s = tiltctl::design_lqe(As, Cs, Qs, Rn);
+  REQUIRE(s.ok());
+  const MatrixXd L0 = T.asDiagonal() * s.value().L;
+  CHECK((L0 - g.value().L).norm() <= 1e-8 * g.value().L.norm());
+  const MatrixXd P0 = T.asDiagonal() * s.value().P * T.asDiagonal();
+  CHECK((P0 - g.value().P).norm() <= 1e-8 * g.value().P.norm());
+  // The exact zero really hides the mode.
+  C(0, 0) = 0.0;
+  CHECK(tiltctl::design_lqe(A, C, Qn, Rn).status() == tiltctl::Status::NotDetectable);
+
+  // Random observers under random units of x and y: same gains, L' = T^-1 L Ty.
+  tiltctl_test::Random rnd(1401);
+  for (int trial = 0; trial < 20; ++trial) {
+    const Eigen::Index n = rnd.integer(2, 7), p = rnd.integer(1, 3);
+    const MatrixXd Ar = rnd.with_spectral_radius(n, rnd.uniform(0.5, 1.4));
+    const MatrixXd Cr = rnd.gaussian(p, n), Qr = rnd.spd(n, 0.1, 1.0), Rr = rnd.spd(p, 0.1, 1.0);
+    const auto base = tiltctl::design_lqe(Ar, Cr, Qr, Rr);
+    REQUIRE(base.ok());
+    VectorXd Tx(n), Ty(p);
+    for (Eigen::Index i = 0; i < n; ++i) Tx(i) = std::pow(10.0, rnd.uniform(-6, 6));
+    for (Eigen::Index i = 0; i < p; ++i) Ty(i) = std::pow(10.0, rnd.uniform(-6, 6));
+    const MatrixXd Tix = Tx.cwiseInverse().asDiagonal(), Tiy = Ty.cwiseInverse().asDiagonal();
+    const auto sc = tiltctl::design_lqe(MatrixXd(Tix * Ar * Tx.asDiagonal()),
+                                        MatrixXd(Tiy * Cr * Tx.asDiagonal()),
+                                        MatrixXd(Tix * Qr * Tix), MatrixXd(Tiy * Rr * Tiy));
+    INFO("trial " << trial << ": " << sc.message());
+    REQUIRE(sc.ok());
+    const MatrixXd Lb = Tx.asDiagonal() * sc.value().L * Tiy;
+    CHECK((Lb - base.value().L).norm() <= 1e-8 * base.value().L.norm());
+  }
+}

@@ -1,10 +1,11 @@
 #pragma once
 
 /// \file
-/// Discrete algebraic Riccati equation
-///   P = A'PA - A'PB (R + B'PB)^-1 B'PA + Q,     K = (R + B'PB)^-1 B'PA,
-/// solved by the structure-preserving doubling algorithm (SDA), refined by Newton–Kleinman
-/// steps, and always certified before it is returned.
+/// Discrete algebraic Riccati equation, optionally with a cross term S (cost x'Qx + u'Ru +
+/// 2x'Su, as MATLAB/Octave `dare`/`dlqr` with N):
+///   P = A'PA − (A'PB + S)(R + B'PB)^-1 (B'PA + S') + Q,     K = (R + B'PB)^-1 (B'PA + S'),
+/// solved on the balanced system by the structure-preserving doubling algorithm (SDA), refined
+/// by Newton–Kleinman steps, and always certified before it is returned (docs/control.md).
 
 #include <algorithm>
 #include <cmath>
@@ -13,8 +14,9 @@
 
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
-#include <Eigen/LU>
 
+#include "tiltctl/control/detail/dare_certificate.hpp"
+#include "tiltctl/control/detail/dare_solver.hpp"
 #include "tiltctl/core/controllability.hpp"
 #include "tiltctl/core/detail/checks.hpp"
 #include "tiltctl/core/result.hpp"
@@ -27,12 +29,14 @@ template <class Scalar = double>
 struct DareSettings {
   int max_doubling_iterations = 100;  ///< SDA converges quadratically; 100 is never reached
                                       ///< unless a closed-loop pole sits on the unit circle
-  int max_newton_steps = 4;           ///< Newton–Kleinman refinement steps (each one Stein solve)
-  int max_stein_iterations = 64;      ///< Smith doubling steps per Stein solve
+  int max_newton_steps = 4;       ///< Newton–Kleinman polish steps (each one Stein solve); the
+                                  ///< fallback for unstable modes Q does not see allows 4x + 8
+  int max_stein_iterations = 64;  ///< Smith doubling steps per Stein solve
   /// Doubling stops when ||H(k+1) - H(k)|| <= tolerance ||H(k+1)||.
   Scalar tolerance = Scalar(8) * Eigen::NumTraits<Scalar>::epsilon();
-  /// Certificate: largest accepted relative residual (see DareSolution::residual).
-  /// The solve runs in double also for float (see DesignScalar), so the bound is double's.
+  /// Certificate: largest accepted relative residual and relative Newton correction (see
+  /// DareSolution). The solve runs in double also for float (see DesignScalar), so the bound
+  /// is double's; the P returned to a float caller must meet sqrt(eps) of float.
   Scalar max_residual =
       Scalar(std::sqrt(Eigen::NumTraits<detail::DesignScalar<Scalar>>::epsilon()));
   RankTolerance<Scalar> rank{};  ///< PBH tolerances of the stabilizability/detectability tests
@@ -44,12 +48,16 @@ struct DareSolution {
   Matrix<Scalar, Nx, Nx> P =
       detail::unset<Matrix<Scalar, Nx, Nx>>();  ///< (Nx×Nx) stabilizing solution, symmetric, P ⪰ 0
   Matrix<Scalar, Nu, Nx> K =
-      detail::unset<Matrix<Scalar, Nu, Nx>>();  ///< (Nu×Nx) gain (R + B'PB)^-1 B'PA; u = -K x
-  /// ||P - A'PA + A'PB(R+B'PB)^-1B'PA - Q||_F / max(||P||_F, ||Q||_F, ||A'PA||_F) of the
-  /// returned P (for float: after rounding to float)
+      detail::unset<Matrix<Scalar, Nu, Nx>>();  ///< (Nu×Nx) gain (R + B'PB)^-1 (B'PA + S'); u = -K
+                                                ///< x
+  /// ||Res(P)||_F / (||J||_F + ||Acl'P Acl||_F + ||P||_F) of the returned P (for float: after
+  /// rounding to float), Res in closed-loop form, J = [I; -K]'[Q S; S' R][I; -K]
   Scalar residual{0};
+  /// ||X||_F / ||P||_F of the Newton correction X - Acl'X Acl = Res(P) of the returned P: a
+  /// first-order estimate of the relative error of P
+  Scalar correction{0};
   Scalar symmetry_defect{0};   ///< ||P - P'||_max / max(1, ||P||_max) before symmetrisation
-  Scalar min_eigenvalue_P{0};  ///< smallest eigenvalue of P (>= -tolerance ||P||)
+  Scalar min_eigenvalue_P{0};  ///< smallest eigenvalue of P
   Scalar spectral_radius{0};   ///< of A - B K; < 1
   int doubling_iterations{0};  ///< SDA iterations used
   int newton_steps{0};         ///< Newton–Kleinman steps accepted
@@ -57,261 +65,26 @@ struct DareSolution {
 
 namespace detail {
 
-/// (M + M')/2, evaluated into a new matrix (assigning it to M in place would alias).
-template <class W>
-MatrixX<W> symmetrized(const MatrixX<W>& M) {
-  return (W(0.5) * (M + M.transpose())).eval();
-}
-
-template <class W>
-struct DareWork {
-  MatrixX<W> P, K;
-  W residual{0}, symmetry_defect{0}, min_eig{0}, rho{0};
-  int doubling{0}, newton{0};
-};
-
-/// Gain and residual of the DARE at P (W = working precision).
-template <class W>
-W dare_gain_residual(const MatrixX<W>& A, const MatrixX<W>& B, const MatrixX<W>& Q,
-                     const MatrixX<W>& R, const MatrixX<W>& P, MatrixX<W>& K, MatrixX<W>& Res) {
-  const MatrixX<W> PA = P * A, PB = P * B;
-  const MatrixX<W> S = R + B.transpose() * PB;
-  const MatrixX<W> BtPA = B.transpose() * PA;
-  K = S.ldlt().solve(BtPA);
-  const MatrixX<W> AtPA = A.transpose() * PA;
-  Res = Q + AtPA - BtPA.transpose() * K - P;
-  Res = symmetrized(Res);
-  const W scale = std::max({P.norm(), Q.norm(), AtPA.norm(), std::numeric_limits<W>::min()});
-  return Res.norm() / scale;
-}
-
-/// Smith doubling for the Stein equation X - F' X F = M (rho(F) < 1): X = sum (F')^k M F^k.
-template <class W>
-bool solve_stein(const MatrixX<W>& F, const MatrixX<W>& M, MatrixX<W>& X, int max_iterations) {
-  X = M;
-  MatrixX<W> Fk = F;
-  for (int it = 0; it < max_iterations; ++it) {
-    const MatrixX<W> dX = Fk.transpose() * X * Fk;
-    X += dX;
-    X = symmetrized(X);
-    if (dX.norm() <= Eigen::NumTraits<W>::epsilon() * X.norm()) return X.allFinite();
-    Fk = (Fk * Fk).eval();
-  }
-  return false;
-}
-
-template <class W>
-W spectral_radius(const MatrixX<W>& M) {
-  if (M.size() == 0) return W(0);
-  Eigen::EigenSolver<MatrixX<W>> es(M, false);
-  return es.eigenvalues().cwiseAbs().maxCoeff();
-}
-
-/// Structure-preserving doubling (Chu, Fan, Lin 2005), from A0 = A, G0 = B R^-1 B', H0:
-///   W = I + G H;  A+ = A W^-1 A;  G+ = G + A W^-1 G A';  H+ = H + A' H W^-1 A;   H -> P.
-/// Converges quadratically; returns whether ||H+ - H|| <= tol ||H+|| within the cap.
-template <class Scalar, class W>
-bool doubling(const MatrixX<W>& A, const MatrixX<W>& G, const MatrixX<W>& H0,
-              const DareSettings<Scalar>& s, MatrixX<W>& P, int& iterations) {
-  const W tol = std::max(W(s.tolerance), W(8) * Eigen::NumTraits<W>::epsilon());
-  const MatrixX<W> I = MatrixX<W>::Identity(A.rows(), A.rows());
-  MatrixX<W> Ak = A, Gk = G, Hk = H0;
-  bool converged = false;
-  iterations = 0;
-  while (iterations < s.max_doubling_iterations && !converged) {
-    ++iterations;
-    Eigen::PartialPivLU<MatrixX<W>> lu(I + Gk * Hk);
-    const MatrixX<W> WinvA = lu.solve(Ak);
-    const MatrixX<W> WinvG = lu.solve(Gk);
-    const MatrixX<W> Hn = symmetrized(MatrixX<W>(Hk + Ak.transpose() * Hk * WinvA));
-    Gk = symmetrized(MatrixX<W>(Gk + Ak * WinvG * Ak.transpose()));
-    Ak = (Ak * WinvA).eval();
-    if (!Hn.allFinite() || !Gk.allFinite() || !Ak.allFinite()) {
-      Hk = Hn;
-      break;
-    }
-    converged = (Hn - Hk).norm() <= tol * Hn.norm();
-    Hk = Hn;
-  }
-  P = Hk;
-  return converged;
-}
-
-/// Newton–Kleinman in correction form: X - Acl' X Acl = Res(P), P += X (Hewer 1971); each step
-/// is kept only while it lowers the residual (Sima & Benner recommend it to polish any DARE
-/// solver's result). Leaves P, K and the step count in `w`.
-template <class Scalar, class W>
-void newton_refine(const MatrixX<W>& A, const MatrixX<W>& B, const MatrixX<W>& Q,
-                   const MatrixX<W>& R, const DareSettings<Scalar>& s, DareWork<W>& w) {
-  MatrixX<W> Res;
-  W res = dare_gain_residual(A, B, Q, R, w.P, w.K, Res);
-  w.newton = 0;
-  for (int k = 0; k < s.max_newton_steps && res > W(4) * Eigen::NumTraits<W>::epsilon(); ++k) {
-    const MatrixX<W> Acl = A - B * w.K;
-    if (!(spectral_radius(Acl) < W(1))) break;
-    MatrixX<W> X;
-    if (!solve_stein(Acl, Res, X, s.max_stein_iterations)) break;
-    const MatrixX<W> Pn = w.P + X;
-    MatrixX<W> Kn, Resn;
-    const W resn = dare_gain_residual(A, B, Q, R, Pn, Kn, Resn);
-    if (!(resn < res)) break;
-    w.P = Pn;
-    w.K.swap(Kn);
-    Res.swap(Resn);  // the next step corrects the new residual
-    res = resn;
-    ++w.newton;
-  }
-}
-
-/// Why a DARE could not be solved; which mode, when a PBH test failed.
-enum class DareFailure : std::uint8_t { None, Stabilizability, Detectability, Numerical };
-
-template <class Scalar>
-struct DareOutcome {
-  DareFailure failure = DareFailure::None;
-  std::complex<Scalar> mode{};  ///< the offending eigenvalue of A
-  std::string detail;           ///< what went wrong numerically
-};
-
-/// The solver proper, in working precision W. Arguments are already checked for sizes and
-/// finiteness. Returns the outcome; `out` is valid only when failure == None.
-template <class Scalar, class W = DesignScalar<Scalar>>
-DareOutcome<Scalar> solve_dare_core(const MatrixX<Scalar>& A_, const MatrixX<Scalar>& B_,
-                                    const MatrixX<Scalar>& Q_, const MatrixX<Scalar>& R_,
-                                    const DareSettings<Scalar>& s, DareWork<W>& out) {
-  DareOutcome<Scalar> outcome;
-  // Existence of the stabilizing solution: (A, B) stabilizable and no mode of A on the unit
-  // circle unobservable from Q (kernel of Q = kernel of Q^(1/2)).
-  {
-    const auto lost = unstabilizable_modes(A_, B_, TimeDomain::Discrete, s.rank);
-    if (!lost.empty()) {
-      outcome.failure = DareFailure::Stabilizability;
-      outcome.mode = lost.front().eigenvalue;
-      return outcome;
-    }
-    const Scalar margin = s.rank.boundary;
-    const auto invisible = uncontrollable_modes<Scalar>(
-        MatrixX<Scalar>(A_.transpose()), MatrixX<Scalar>(Q_),
-        [margin](std::complex<Scalar> l) { return std::abs(std::abs(l) - Scalar(1)) <= margin; },
-        s.rank);
-    if (!invisible.empty()) {
-      outcome.failure = DareFailure::Detectability;
-      outcome.mode = invisible.front().eigenvalue;
-      return outcome;
-    }
-  }
-  const MatrixX<W> A = A_.template cast<W>(), B = B_.template cast<W>();
-  const MatrixX<W> Q = symmetrized(MatrixX<W>(Q_.template cast<W>()));
-  const MatrixX<W> R = symmetrized(MatrixX<W>(R_.template cast<W>()));
-  const Eigen::LLT<MatrixX<W>> Rllt(R);
-  const MatrixX<W> LinvBt = Rllt.matrixL().solve(B.transpose());
-  const MatrixX<W> G = LinvBt.transpose() * LinvBt;  // B R^-1 B'
-
-  bool converged = doubling(A, G, Q, s, out.P, out.doubling);
-  if (out.P.allFinite()) newton_refine(A, B, Q, R, s, out);
-  out.rho = out.P.allFinite() ? spectral_radius(MatrixX<W>(A - B * out.K)) : W(2);
-  if (!(out.rho < W(1))) {
-    // Modes of A outside the unit circle that Q does not see: the stabilizing solution exists,
-    // but doubling from H0 = Q may converge to another one (Q = 0 stays at P = 0). Start from
-    // the stabilizing solution of a nearby detectable problem (Q + eps I) and let Newton's
-    // method, which keeps the closed loop stable, converge to the true one.
-    const W eps = std::sqrt(Eigen::NumTraits<W>::epsilon()) * std::max(W(1), Q.norm());
-    DareWork<W> retry;
-    const MatrixX<W> Qeps = Q + eps * MatrixX<W>::Identity(A.rows(), A.rows());
-    converged = doubling(A, G, Qeps, s, retry.P, retry.doubling);
-    if (retry.P.allFinite()) {
-      newton_refine(A, B, Q, R, s, retry);
-      retry.doubling += out.doubling;
-      out = retry;
-      out.rho = spectral_radius(MatrixX<W>(A - B * out.K));
-    }
-  }
-  if (!out.P.allFinite()) {
-    outcome.failure = DareFailure::Numerical;
-    outcome.detail = "the doubling iteration diverged (a closed-loop pole on the unit circle?)";
-    return outcome;
-  }
-  MatrixX<W> Res;
-  out.symmetry_defect = static_cast<W>(symmetry_defect(out.P));
-  out.P = symmetrized(out.P);
-  out.residual = dare_gain_residual(A, B, Q, R, out.P, out.K, Res);
-  out.min_eig = min_symmetric_eigenvalue(out.P);
-  out.rho = spectral_radius(MatrixX<W>(A - B * out.K));
-  if (!converged && out.residual > W(s.max_residual)) {
-    outcome.failure = DareFailure::Numerical;
-    outcome.detail =
-        format("the doubling iteration did not converge in %d iterations", out.doubling);
-  }
-  return outcome;
-}
-
 inline std::string describe_mode(std::complex<double> l) {
   return l.imag() == 0.0 ? format("%.6g", l.real())
                          : format("%.6g%+.6gi (and its conjugate)", l.real(), l.imag());
 }
 
-/// The certificate: empty when the solution in `w` may be returned, else why not.
-template <class Scalar, class W>
-std::string certificate_failure(const DareWork<W>& w, const DareSettings<Scalar>& s) {
-  if (!w.P.allFinite() || !w.K.allFinite()) return "the solution is not finite";
-  if (!(w.symmetry_defect <= std::sqrt(Eigen::NumTraits<W>::epsilon()))) {
-    return format("the Riccati iterate lost symmetry (relative defect %.3g)",
-                  static_cast<double>(w.symmetry_defect));
-  }
-  if (!(w.residual <= W(s.max_residual))) {
-    return format(
-        "relative residual %.3g exceeds %.3g; the problem is too ill-conditioned "
-        "(check the scaling of the weights)",
-        static_cast<double>(w.residual), static_cast<double>(s.max_residual));
-  }
-  const W psd_tol = W(100) * W(Eigen::NumTraits<Scalar>::epsilon()) * std::max(W(1), w.P.norm());
-  if (!(w.min_eig >= -psd_tol)) {
-    return format("the Riccati solution is not positive semidefinite (eigenvalue %.3g)",
-                  static_cast<double>(w.min_eig));
-  }
-  if (!(w.rho < W(1))) {
-    return format(
-        "the closed loop has spectral radius %.9g >= 1: the solution found is not "
-        "stabilizing",
-        static_cast<double>(w.rho));
-  }
-  return {};
-}
-
-/// Relative residual of the working-precision solution P after rounding it to Scalar: what the
-/// caller actually gets. Equal to the working residual when Scalar is the working precision.
-template <class Scalar, class W>
-W rounded_residual(const MatrixX<Scalar>& A, const MatrixX<Scalar>& B, const MatrixX<Scalar>& Q,
-                   const MatrixX<Scalar>& R, const MatrixX<W>& P) {
-  MatrixX<W> K, Res;
-  return dare_gain_residual(MatrixX<W>(A.template cast<W>()), MatrixX<W>(B.template cast<W>()),
-                            symmetrized(MatrixX<W>(Q.template cast<W>())),
-                            symmetrized(MatrixX<W>(R.template cast<W>())),
-                            MatrixX<W>(P.template cast<Scalar>().template cast<W>()), K, Res);
-}
-
-/// The returned (rounded) solution must still solve the equation to the Scalar's precision.
-template <class Scalar, class W>
-std::string rounding_failure(W residual) {
-  const W bound = std::sqrt(W(Eigen::NumTraits<Scalar>::epsilon()));
-  if (residual <= bound) return {};
-  return format("rounded to the requested scalar, the solution has relative residual %.3g > %.3g",
-                static_cast<double>(residual), static_cast<double>(bound));
-}
-
-/// Names of the four DARE arguments as the caller knows them (design_lqe passes its own).
+/// Names of the DARE arguments as the caller knows them (design_lqe passes its own).
 struct DareNames {
   const char* A = "A";
   const char* B = "B";
   const char* Q = "Q";
   const char* R = "R";
+  const char* S = "S";
 };
 
-/// Checks the arguments of a DARE-based design; empty string when fine.
+/// Checks the arguments of a DARE-based design; empty string when fine. S may be empty (no
+/// cross term); otherwise n×m, finite, and [Q S; S' R] must be positive semidefinite.
 template <class Scalar>
 std::string check_dare_arguments(const MatrixX<Scalar>& A, const MatrixX<Scalar>& B,
                                  const MatrixX<Scalar>& Q, const MatrixX<Scalar>& R,
-                                 const DareNames& names = {}) {
+                                 const MatrixX<Scalar>& S = {}, const DareNames& names = {}) {
   std::string e;
   if (A.rows() != A.cols()) {
     return format("%s is %ldx%ld but must be square", names.A, static_cast<long>(A.rows()),
@@ -326,7 +99,112 @@ std::string check_dare_arguments(const MatrixX<Scalar>& A, const MatrixX<Scalar>
   if (!(e = check_finite(names.A, A)).empty() || !(e = check_finite(names.B, B)).empty()) return e;
   if (!(e = check_weight(names.Q, Q, n, false)).empty()) return e;
   if (!(e = check_weight(names.R, R, B.cols(), true)).empty()) return e;
+  if (S.size() == 0) return {};
+  if (!(e = check_size(names.S, S, n, B.cols(), "one row per state, one column per input"))
+           .empty() ||
+      !(e = check_finite(names.S, S)).empty()) {
+    return e;
+  }
+  MatrixX<Scalar> J(n + B.cols(), n + B.cols());
+  J << Q, S, S.transpose(), R;
+  // Decided on the Jacobi-scaled J (units of x and u cannot matter), reported for J itself.
+  const MatrixX<Scalar> Js = jacobi_scaled(J);
+  const double lmin = static_cast<double>(min_symmetric_eigenvalue(J));
+  const double scale = std::max(1e-300, static_cast<double>(Js.cwiseAbs().maxCoeff()));
+  const double tol = 100.0 * static_cast<double>(Eigen::NumTraits<Scalar>::epsilon());
+  if (static_cast<double>(min_symmetric_eigenvalue(Js)) < -tol * scale) {
+    return format(
+        "[%s %s; %s' %s] is not positive semidefinite (smallest eigenvalue %.6g): the cross "
+        "term %s is too large for the weights %s and %s",
+        names.Q, names.S, names.S, names.R, lmin, names.S, names.Q, names.R);
+  }
   return {};
+}
+
+/// Solved and certified, in working precision; `message` is empty on success.
+template <class W>
+struct CertifiedDare {
+  DareOutcome<W> outcome;
+  DareWork<W> work;
+  DareCertificate<W> returned;  ///< certificate of P rounded to the caller's scalar
+  std::string message;
+};
+
+/// Solves the checked DARE `d` and certifies the P that is returned (rounded to Scalar).
+template <class Scalar, class W>
+CertifiedDare<W> solve_and_certify(const DareData<W>& d, const DareSettings<Scalar>& s) {
+  CertifiedDare<W> c;
+  c.outcome = solve_dare_core(d, s, c.work);
+  if (c.outcome.failure != DareFailure::None) return c;
+  const W eps_s = W(Eigen::NumTraits<Scalar>::epsilon());
+  const DareCertificate<W> working = certify(d, c.work.P, s.max_stein_iterations);
+  c.message = certificate_failure(working, W(s.max_residual), eps_s);
+  if (!c.message.empty()) return c;
+  const MatrixX<W> P = symmetrized(c.work.P);
+  const MatrixX<W> Pr = P.template cast<Scalar>().template cast<W>();
+  c.returned = Pr == P ? working : certify(d, Pr, s.max_stein_iterations);
+  c.returned.symmetry_defect = working.symmetry_defect;
+  c.message = certificate_failure(c.returned, std::sqrt(eps_s), eps_s);
+  if (!c.message.empty()) c.message = "rounded to the requested scalar: " + c.message;
+  c.work.P = P;
+  c.work.K = working.K;
+  return c;
+}
+
+template <class Scalar, class W>
+DareData<W> dare_data(const MatrixX<Scalar>& A, const MatrixX<Scalar>& B, const MatrixX<Scalar>& Q,
+                      const MatrixX<Scalar>& R, const MatrixX<Scalar>& S) {
+  DareData<W> d;
+  d.A = A.template cast<W>();
+  d.B = B.template cast<W>();
+  d.Q = symmetrized(MatrixX<W>(Q.template cast<W>()));
+  d.R = symmetrized(MatrixX<W>(R.template cast<W>()));
+  d.S = S.size() == 0 ? MatrixX<W>::Zero(A.rows(), B.cols()) : MatrixX<W>(S.template cast<W>());
+  return d;
+}
+
+/// solve_dare with the cross term given as a dynamic matrix (empty: none).
+template <class Out, class Scalar>
+Result<Out> solve_dare_impl(const MatrixX<Scalar>& A, const MatrixX<Scalar>& B,
+                            const MatrixX<Scalar>& Q, const MatrixX<Scalar>& R,
+                            const MatrixX<Scalar>& S, const DareSettings<Scalar>& settings) {
+  using W = DesignScalar<Scalar>;
+  std::string e = check_dare_arguments(A, B, Q, R, S);
+  if (!e.empty()) return Result<Out>::failure(Status::InvalidArgument, "solve_dare: " + e);
+  const auto c = solve_and_certify<Scalar>(dare_data<Scalar, W>(A, B, Q, R, S), settings);
+  const std::complex<double> mode(static_cast<double>(c.outcome.mode.real()),
+                                  static_cast<double>(c.outcome.mode.imag()));
+  switch (c.outcome.failure) {
+    case DareFailure::Stabilizability:
+      return Result<Out>::failure(Status::NotStabilizable,
+                                  "solve_dare: (A,B) not stabilizable: eigenvalue " +
+                                      describe_mode(mode) +
+                                      " of A (|lambda| >= 1) is uncontrollable from B");
+    case DareFailure::Detectability:
+      return Result<Out>::failure(
+          Status::NotDetectable, "solve_dare: eigenvalue " + describe_mode(mode) + " of A" +
+                                     (S.size() == 0 ? std::string() : std::string(" - B R^-1 S'")) +
+                                     " lies on the unit circle and is unobservable from Q" +
+                                     (S.size() == 0 ? std::string() : std::string(" - S R^-1 S'")) +
+                                     ": no stabilizing solution exists; weight that mode in Q");
+    case DareFailure::Numerical:
+      return Result<Out>::failure(Status::NotConverged, "solve_dare: " + c.outcome.detail);
+    case DareFailure::None:
+      break;
+  }
+  if (!c.message.empty())
+    return Result<Out>::failure(Status::NotConverged, "solve_dare: " + c.message);
+  Out sol;
+  sol.P = c.work.P.template cast<Scalar>();
+  sol.K = c.work.K.template cast<Scalar>();
+  sol.residual = static_cast<Scalar>(c.returned.residual);
+  sol.correction = static_cast<Scalar>(c.returned.correction);
+  sol.symmetry_defect = static_cast<Scalar>(c.returned.symmetry_defect);
+  sol.min_eigenvalue_P = static_cast<Scalar>(c.returned.min_eig);
+  sol.spectral_radius = static_cast<Scalar>(c.returned.rho);
+  sol.doubling_iterations = c.work.doubling;
+  sol.newton_steps = c.work.newton;
+  return sol;
 }
 
 }  // namespace detail
@@ -336,12 +214,13 @@ std::string check_dare_arguments(const MatrixX<Scalar>& A, const MatrixX<Scalar>
 ///   P = A'PA - A'PB (R + B'PB)^-1 B'PA + Q,    K = (R + B'PB)^-1 B'PA
 ///
 /// \param A (Nx×Nx), \param B (Nx×Nu), \param Q (Nx×Nx) symmetric ⪰ 0, \param R (Nu×Nu) ≻ 0.
-/// \return P, K and the certificate (residual, symmetry, P ⪰ 0, spectral radius of A − BK).
-///   `InvalidArgument` for wrong sizes, non-finite entries, Q not ⪰ 0 or R not ≻ 0;
+/// \return P, K and the certificate (residual, Newton correction, P ⪰ 0, spectral radius of
+///   A − BK). `InvalidArgument` for wrong sizes, non-finite entries, Q not ⪰ 0 or R not ≻ 0;
 ///   `NotStabilizable` when a mode with |λ| ≥ 1 cannot be moved by B;
 ///   `NotDetectable` when a mode on the unit circle is invisible to Q;
 ///   `NotConverged` when the result fails its certificate. Never returns an unverified P.
 /// \note Design time. float inputs are solved and certified in double, then rounded to float.
+///   A diagonal change of units (x = T x', u = Tu u') gives P' = T P T, K' = Tu^-1 K T.
 template <class DerivedA, class DerivedB, class DerivedQ, class DerivedR>
 Result<DareSolution<typename DerivedA::Scalar, DerivedA::RowsAtCompileTime,
                     DerivedB::ColsAtCompileTime>>
@@ -350,47 +229,70 @@ solve_dare(const Eigen::MatrixBase<DerivedA>& A, const Eigen::MatrixBase<Derived
            const DareSettings<typename DerivedA::Scalar>& settings = {}) {
   using Scalar = typename DerivedA::Scalar;
   using Out = DareSolution<Scalar, DerivedA::RowsAtCompileTime, DerivedB::ColsAtCompileTime>;
+  return detail::solve_dare_impl<Out, Scalar>(A, B, Q, R, MatrixX<Scalar>(), settings);
+}
+
+/// The DARE with a cross term S (Nx×Nu): stage cost x'Qx + u'Ru + 2x'Su, as MATLAB/Octave
+/// `dlqr(A, B, Q, R, N)` with N = S:
+///
+///   P = A'PA - (A'PB + S)(R + B'PB)^-1 (B'PA + S') + Q,    K = (R + B'PB)^-1 (B'PA + S').
+///
+/// \return as the 4-argument form; `InvalidArgument` also when [Q S; S' R] is not positive
+///   semidefinite (the message gives its smallest eigenvalue). Existence is tested on the
+///   equivalent problem without cross term (A - B R^-1 S', Q - S R^-1 S').
+template <class DerivedA, class DerivedB, class DerivedQ, class DerivedR, class DerivedS>
+Result<DareSolution<typename DerivedA::Scalar, DerivedA::RowsAtCompileTime,
+                    DerivedB::ColsAtCompileTime>>
+solve_dare(const Eigen::MatrixBase<DerivedA>& A, const Eigen::MatrixBase<DerivedB>& B,
+           const Eigen::MatrixBase<DerivedQ>& Q, const Eigen::MatrixBase<DerivedR>& R,
+           const Eigen::MatrixBase<DerivedS>& S,
+           const DareSettings<typename DerivedA::Scalar>& settings = {}) {
+  using Scalar = typename DerivedA::Scalar;
+  using Out = DareSolution<Scalar, DerivedA::RowsAtCompileTime, DerivedB::ColsAtCompileTime>;
+  if (S.size() == 0) {
+    return Result<Out>::failure(Status::InvalidArgument,
+                                "solve_dare: S is empty; for no cross term use the "
+                                "4-argument form (or pass a zero Nx x Nu S)");
+  }
+  return detail::solve_dare_impl<Out, Scalar>(A, B, Q, R, MatrixX<Scalar>(S), settings);
+}
+
+/// The certificate of a candidate P for the DARE with cross term S (pass a zero S for none),
+/// computed in double (or long double for long double input): every figure that `solve_dare`
+/// bounds before it returns P. `ok` when all bounds hold at `settings.max_residual`.
+template <class Scalar = double>
+struct DareCheck {
+  bool ok = false;
+  double residual{0};          ///< as DareSolution::residual
+  double correction{0};        ///< as DareSolution::correction
+  double min_eigenvalue_P{0};  ///< smallest eigenvalue of (P + P')/2
+  double spectral_radius{0};   ///< of A - B K(P)
+  std::string failure;         ///< empty when ok, else the first bound that failed
+};
+
+/// Checks a candidate P against the DARE (A, B, Q, R, S) (dimensions as solve_dare's).
+template <class DA, class DB, class DQ, class DR, class DS, class DP>
+DareCheck<typename DA::Scalar> certify_dare(
+    const Eigen::MatrixBase<DA>& A, const Eigen::MatrixBase<DB>& B, const Eigen::MatrixBase<DQ>& Q,
+    const Eigen::MatrixBase<DR>& R, const Eigen::MatrixBase<DS>& S, const Eigen::MatrixBase<DP>& P,
+    const DareSettings<typename DA::Scalar>& settings = {}) {
+  using Scalar = typename DA::Scalar;
   using W = detail::DesignScalar<Scalar>;
-  const MatrixX<Scalar> Ad = A, Bd = B, Qd = Q, Rd = R;
-  std::string e = detail::check_dare_arguments(Ad, Bd, Qd, Rd);
-  if (!e.empty()) return Result<Out>::failure(Status::InvalidArgument, "solve_dare: " + e);
-  detail::DareWork<W> w;
-  const auto outcome = detail::solve_dare_core<Scalar>(Ad, Bd, Qd, Rd, settings, w);
-  const std::complex<double> mode(static_cast<double>(outcome.mode.real()),
-                                  static_cast<double>(outcome.mode.imag()));
-  switch (outcome.failure) {
-    case detail::DareFailure::Stabilizability:
-      return Result<Out>::failure(Status::NotStabilizable,
-                                  "solve_dare: (A,B) not stabilizable: eigenvalue " +
-                                      detail::describe_mode(mode) +
-                                      " of A (|lambda| >= 1) is uncontrollable from B");
-    case detail::DareFailure::Detectability:
-      return Result<Out>::failure(
-          Status::NotDetectable,
-          "solve_dare: eigenvalue " + detail::describe_mode(mode) +
-              " of A lies on the unit circle and is unobservable from Q: no stabilizing "
-              "solution exists; weight that mode in Q");
-    case detail::DareFailure::Numerical:
-      return Result<Out>::failure(Status::NotConverged, "solve_dare: " + outcome.detail);
-    case detail::DareFailure::None:
-      break;
-  }
-  const W returned_residual = detail::rounded_residual<Scalar>(Ad, Bd, Qd, Rd, w.P);
-  std::string uncertified = detail::certificate_failure<Scalar>(w, settings);
-  if (uncertified.empty()) uncertified = detail::rounding_failure<Scalar>(returned_residual);
-  if (!uncertified.empty()) {
-    return Result<Out>::failure(Status::NotConverged, "solve_dare: " + uncertified);
-  }
-  Out sol;
-  sol.P = w.P.template cast<Scalar>();
-  sol.K = w.K.template cast<Scalar>();
-  sol.residual = static_cast<Scalar>(returned_residual);
-  sol.symmetry_defect = static_cast<Scalar>(w.symmetry_defect);
-  sol.min_eigenvalue_P = static_cast<Scalar>(w.min_eig);
-  sol.spectral_radius = static_cast<Scalar>(w.rho);
-  sol.doubling_iterations = w.doubling;
-  sol.newton_steps = w.newton;
-  return sol;
+  DareCheck<Scalar> out;
+  out.failure = detail::check_dare_arguments<Scalar>(A, B, Q, R, S);
+  if (out.failure.empty()) out.failure = detail::check_size("P", P, A.rows(), A.rows(), "Nx x Nx");
+  if (!out.failure.empty()) return out;
+  const auto d = detail::dare_data<Scalar, W>(A, B, Q, R, S);
+  const auto c =
+      detail::certify(d, MatrixX<W>(P.template cast<W>()), settings.max_stein_iterations);
+  out.residual = static_cast<double>(c.residual);
+  out.correction = static_cast<double>(c.correction);
+  out.min_eigenvalue_P = static_cast<double>(c.min_eig);
+  out.spectral_radius = static_cast<double>(c.rho);
+  out.failure = detail::certificate_failure(c, W(settings.max_residual),
+                                            W(Eigen::NumTraits<Scalar>::epsilon()));
+  out.ok = out.failure.empty();
+  return out;
 }
 
 }  // namespace tiltctl

@@ -71,13 +71,13 @@ design_lqe(const Eigen::MatrixBase<DerivedA>& A, const Eigen::MatrixBase<Derived
   if (e.empty()) e = detail::check_finite("C", C);
   if (!e.empty()) return Result<Out>::failure(Status::InvalidArgument, "design_lqe: " + e);
   e = detail::check_dare_arguments(MatrixX<Scalar>(At), MatrixX<Scalar>(Ct), Q, R,
-                                   detail::DareNames{"A", "C'", "Qn", "Rn"});
+                                   MatrixX<Scalar>(), detail::DareNames{"A", "C'", "Qn", "Rn"});
   if (!e.empty()) return Result<Out>::failure(Status::InvalidArgument, "design_lqe: " + e);
-  detail::DareWork<W> w;
-  const auto outcome = detail::solve_dare_core<Scalar>(At, Ct, Q, R, settings, w);
-  const std::complex<double> mode(static_cast<double>(outcome.mode.real()),
-                                  static_cast<double>(outcome.mode.imag()));
-  switch (outcome.failure) {
+  const auto c = detail::solve_and_certify<Scalar>(
+      detail::dare_data<Scalar, W>(At, Ct, Q, R, MatrixX<Scalar>()), settings);
+  const std::complex<double> mode(static_cast<double>(c.outcome.mode.real()),
+                                  static_cast<double>(c.outcome.mode.imag()));
+  switch (c.outcome.failure) {
     case detail::DareFailure::Stabilizability:
       return Result<Out>::failure(Status::NotDetectable,
                                   "design_lqe: (A,C) not detectable: eigenvalue " +
@@ -90,16 +90,14 @@ design_lqe(const Eigen::MatrixBase<DerivedA>& A, const Eigen::MatrixBase<Derived
               " of A lies on the unit circle and the process noise Qn does not excite it: the "
               "estimation error of that mode would not converge; give it process noise");
     case detail::DareFailure::Numerical:
-      return Result<Out>::failure(Status::NotConverged, "design_lqe: " + outcome.detail);
+      return Result<Out>::failure(Status::NotConverged, "design_lqe: " + c.outcome.detail);
     case detail::DareFailure::None:
       break;
   }
-  const W returned_residual = detail::rounded_residual<Scalar>(At, Ct, Q, R, w.P);
-  std::string uncertified = detail::certificate_failure<Scalar>(w, settings);
-  if (uncertified.empty()) uncertified = detail::rounding_failure<Scalar>(returned_residual);
-  if (!uncertified.empty()) {
-    return Result<Out>::failure(Status::NotConverged, "design_lqe: " + uncertified);
+  if (!c.message.empty()) {
+    return Result<Out>::failure(Status::NotConverged, "design_lqe: " + c.message);
   }
+  const detail::DareWork<W>& w = c.work;
   // w.K = (Rn + C P C')^-1 C P A'  =>  L = w.K'.  L_filter = P C'(C P C' + Rn)^-1.
   const MatrixX<W> Cw = C.template cast<W>();
   const MatrixX<W> S = R.template cast<W>() + Cw * w.P * Cw.transpose();
@@ -108,7 +106,7 @@ design_lqe(const Eigen::MatrixBase<DerivedA>& A, const Eigen::MatrixBase<Derived
   g.P = w.P.template cast<Scalar>();
   g.L = w.K.transpose().template cast<Scalar>();
   g.L_filter = Lf.template cast<Scalar>();
-  g.residual = static_cast<Scalar>(returned_residual);
+  g.residual = static_cast<Scalar>(c.returned.residual);
   const MatrixX<Scalar> Aobs = MatrixX<Scalar>(A) - MatrixX<Scalar>(g.L) * MatrixX<Scalar>(C);
   g.observer_poles = detail::eigenvalues_of<Scalar, Nx>(Aobs);
   return g;

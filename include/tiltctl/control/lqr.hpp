@@ -24,7 +24,8 @@ struct LqrGains {
                                                 ///< x'Px)
   Eigen::Matrix<std::complex<Scalar>, Nx, 1> closed_loop_poles =
       detail::unset<Eigen::Matrix<std::complex<Scalar>, Nx, 1>>();  ///< eig(A - BK), |.| < 1
-  Scalar residual{0};  ///< relative DARE residual of P (see DareSolution)
+  Scalar residual{0};    ///< relative DARE residual of P (see DareSolution)
+  Scalar correction{0};  ///< relative Newton correction of P (see DareSolution)
 };
 
 namespace detail {
@@ -34,9 +35,8 @@ Eigen::Matrix<std::complex<Scalar>, N, 1> eigenvalues_of(const MatrixX<Scalar>& 
   using W = DesignScalar<Scalar>;
   Eigen::Matrix<std::complex<Scalar>, N, 1> out(M.rows());
   if (M.rows() == 0) return out;
-  Eigen::EigenSolver<MatrixX<W>> es(M.template cast<W>(), false);
-  std::vector<std::complex<W>> ev(es.eigenvalues().data(),
-                                  es.eigenvalues().data() + es.eigenvalues().size());
+  const ComplexVectorX<W> all = balanced_eigenvalues<W>(M.template cast<W>());
+  std::vector<std::complex<W>> ev(all.data(), all.data() + all.size());
   std::sort(ev.begin(), ev.end(), [](const std::complex<W>& a, const std::complex<W>& b) {
     if (std::abs(a) != std::abs(b)) return std::abs(a) > std::abs(b);
     if (a.real() != b.real()) return a.real() > b.real();
@@ -47,6 +47,24 @@ Eigen::Matrix<std::complex<Scalar>, N, 1> eigenvalues_of(const MatrixX<Scalar>& 
                                   static_cast<Scalar>(ev[static_cast<std::size_t>(i)].imag()));
   }
   return out;
+}
+}  // namespace detail
+
+namespace detail {
+/// The LQR product of a solved DARE.
+template <class Out, class Dare, class DA, class DB>
+Result<Out> lqr_from_dare(const Dare& dare, const Eigen::MatrixBase<DA>& A,
+                          const Eigen::MatrixBase<DB>& B) {
+  using Scalar = typename DA::Scalar;
+  if (!dare.ok()) return relabel_failure<Out>(dare, "solve_dare", "design_lqr");
+  Out g;
+  g.K = dare.value().K;
+  g.P = dare.value().P;
+  g.residual = dare.value().residual;
+  g.correction = dare.value().correction;
+  const MatrixX<Scalar> Acl = MatrixX<Scalar>(A) - MatrixX<Scalar>(B) * MatrixX<Scalar>(g.K);
+  g.closed_loop_poles = eigenvalues_of<Scalar, DA::RowsAtCompileTime>(Acl);
+  return g;
 }
 }  // namespace detail
 
@@ -61,20 +79,24 @@ Result<
 design_lqr(const Eigen::MatrixBase<DerivedA>& A, const Eigen::MatrixBase<DerivedB>& B,
            const Eigen::MatrixBase<DerivedQ>& Q, const Eigen::MatrixBase<DerivedR>& R,
            const DareSettings<typename DerivedA::Scalar>& settings = {}) {
-  using Scalar = typename DerivedA::Scalar;
-  constexpr int Nx = DerivedA::RowsAtCompileTime, Nu = DerivedB::ColsAtCompileTime;
-  using Out = LqrGains<Scalar, Nx, Nu>;
-  auto dare = solve_dare(A, B, Q, R, settings);
-  if (!dare.ok()) {
-    return detail::relabel_failure<Out>(dare, "solve_dare", "design_lqr");
-  }
-  Out g;
-  g.K = dare.value().K;
-  g.P = dare.value().P;
-  g.residual = dare.value().residual;
-  const MatrixX<Scalar> Acl = MatrixX<Scalar>(A) - MatrixX<Scalar>(B) * MatrixX<Scalar>(g.K);
-  g.closed_loop_poles = detail::eigenvalues_of<Scalar, Nx>(Acl);
-  return g;
+  using Out =
+      LqrGains<typename DerivedA::Scalar, DerivedA::RowsAtCompileTime, DerivedB::ColsAtCompileTime>;
+  return detail::lqr_from_dare<Out>(solve_dare(A, B, Q, R, settings), A, B);
+}
+
+/// Discrete LQR with a cross term S (Nx×Nu): minimises sum x'Qx + u'Ru + 2x'Su;
+/// K = (R + B'PB)^-1 (B'PA + S'). Same as MATLAB/Octave `dlqr(A, B, Q, R, N)` with N = S.
+/// \return as the 4-argument form; `InvalidArgument` also when [Q S; S' R] is not ⪰ 0.
+template <class DerivedA, class DerivedB, class DerivedQ, class DerivedR, class DerivedS>
+Result<
+    LqrGains<typename DerivedA::Scalar, DerivedA::RowsAtCompileTime, DerivedB::ColsAtCompileTime>>
+design_lqr(const Eigen::MatrixBase<DerivedA>& A, const Eigen::MatrixBase<DerivedB>& B,
+           const Eigen::MatrixBase<DerivedQ>& Q, const Eigen::MatrixBase<DerivedR>& R,
+           const Eigen::MatrixBase<DerivedS>& S,
+           const DareSettings<typename DerivedA::Scalar>& settings = {}) {
+  using Out =
+      LqrGains<typename DerivedA::Scalar, DerivedA::RowsAtCompileTime, DerivedB::ColsAtCompileTime>;
+  return detail::lqr_from_dare<Out>(solve_dare(A, B, Q, R, S, settings), A, B);
 }
 
 }  // namespace tiltctl
