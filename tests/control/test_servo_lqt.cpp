@@ -3,6 +3,7 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <random>
 #include <string>
 
 #include <tiltctl/control/servo_lqt.hpp>
@@ -124,4 +125,38 @@ TEST_CASE("design_servo_lqt: fixed sizes and float", "[control][lqt]") {
       std::is_same<std::decay_t<decltype(g.value().K)>, Eigen::Matrix<float, 2, 3>>::value,
       "fixed sizes give a fixed-size gain");
   CHECK((g.value().K.cast<double>() - c["K_reproduced"].matrix()).cwiseAbs().maxCoeff() < 1e-4);
+}
+
+TEST_CASE("design_servo_lqt: units of x, u and y change K as K' = Tu^-1 K diag(Ty, T)",
+          "[control][lqt][trust]") {
+  const auto c = tiltctl_test::thesis_case("lqt_fixed_rotor_sec7_3_3");
+  const MatrixXd Ac = c["A_plant"].matrix(), Bc = c["B_plant"].matrix(), Cc = c["C"].matrix();
+  const MatrixXd Q = c["Q"].matrix(), R = c["R"].matrix();
+  const double Ts = c["Ts"].number;
+  const auto base = tiltctl::design_servo_lqt(Ac, Bc, Cc, Q, R, Ts);
+  REQUIRE(base.ok());
+  std::mt19937 gen(77u);
+  std::uniform_real_distribution<double> ex(-6.0, 6.0);
+  const Eigen::Index nx = Ac.rows(), nu = Bc.cols(), ny = Cc.rows();
+  for (int trial = 0; trial < 8; ++trial) {
+    Eigen::VectorXd T(nx), Tu(nu), Ty(ny);
+    for (Eigen::Index i = 0; i < nx; ++i) T(i) = std::pow(10.0, ex(gen));
+    for (Eigen::Index i = 0; i < nu; ++i) Tu(i) = std::pow(10.0, ex(gen));
+    for (Eigen::Index i = 0; i < ny; ++i) Ty(i) = std::pow(10.0, ex(gen));
+    if (trial == 0) T.setOnes(), Tu.setOnes(), Ty.setOnes(), T(0) = 1e6;
+    Eigen::VectorXd Tz(ny + nx);
+    Tz << Ty, T;
+    const MatrixXd Tix = T.cwiseInverse().asDiagonal();
+    const auto s = tiltctl::design_servo_lqt(
+        MatrixXd(Tix * Ac * T.asDiagonal()), MatrixXd(Tix * Bc * Tu.asDiagonal()),
+        MatrixXd(Ty.cwiseInverse().asDiagonal() * Cc * T.asDiagonal()),
+        MatrixXd(Tz.asDiagonal() * Q * Tz.asDiagonal()),
+        MatrixXd(Tu.asDiagonal() * R * Tu.asDiagonal()), Ts);
+    INFO("trial " << trial << ": " << s.message());
+    REQUIRE(s.ok());
+    const MatrixXd K0 = Tu.asDiagonal() * s.value().K * Tz.cwiseInverse().asDiagonal();
+    CHECK((K0 - base.value().K).norm() <= 1e-8 * base.value().K.norm());
+    CHECK((s.value().closed_loop_poles - base.value().closed_loop_poles).cwiseAbs().maxCoeff() <
+          1e-8);
+  }
 }

@@ -102,10 +102,7 @@ Result<DecoupledController<Scalar>> design_decoupled_controller(const BenchParam
   const auto alt_g = design_servo_lqt(alt_m.A, alt_m.B, alt_m.C, detail::diag_of(w.altitude_Q),
                                       detail::diag_of(w.altitude_R), w.attitude.Ts);
   if (!alt_g.ok()) return detail::fail_as<Out>(alt_g, "decoupled: altitude LQT");
-  const auto alt = make_servo_law<2, 2, 1>(alt_g.value().K_i.template cast<Scalar>().eval(),
-                                           alt_g.value().K_x.template cast<Scalar>().eval(),
-                                           alt_m.C.template cast<Scalar>().eval(),
-                                           static_cast<Scalar>(w.attitude.Ts));
+  const auto alt = make_servo_law<2, 2, 1, Scalar>(alt_g.value());  // the designed integrator
   if (!alt.ok()) return detail::fail_as<Out>(alt, "decoupled: altitude LQT");
   c.altitude = alt.value();
 

@@ -84,7 +84,8 @@ ControlReport<Scalar> attitude_step(const AttitudeController<Scalar>& c,
   return rep;
 }
 
-/// The LQT servomechanism u = −K1 ξ − Kx χ around hover, ξ(k+1) = ξ(k) + Ts ([θ1 θ2] − r).
+/// The LQT servomechanism u = −K1 ξ − Kx χ around hover, ξ the integral of [θ1 θ2] − r as
+/// the design discretised it (servo_law.hpp).
 /// \tparam Nu 2 (fixed rotors: tilts held vertical) or 4 (tilting rotors).
 template <class Scalar, int Nu>
 struct LqtController {
@@ -111,9 +112,7 @@ Result<LqtController<Scalar, Nu>> design_lqt_controller(const BenchParameters<do
   const auto g = design_servo_lqt(m.A, m.B, m.C, detail::diag_of(w.Q),
                                   detail::diag_of(w.R, static_cast<std::size_t>(Nu)), w.Ts);
   if (!g.ok()) return detail::fail_as<Out>(g, "LQT");
-  auto law = make_servo_law<6, Nu, 2>(
-      g.value().K_i.template cast<Scalar>().eval(), g.value().K_x.template cast<Scalar>().eval(),
-      m.C.template cast<Scalar>().eval(), static_cast<Scalar>(w.Ts));
+  auto law = make_servo_law<6, Nu, 2, Scalar>(g.value());  // the designed integrator
   if (!law.ok()) return detail::fail_as<Out>(law, "LQT");
   law.value().u_trim.template head<2>().setConstant(static_cast<Scalar>(p.f_hover));
   return Out{law.value()};

@@ -3,8 +3,12 @@
 /// \file
 /// Run-time LQT servomechanism law (thesis §7.3) with its integrator state:
 ///   e(k) = Cc x(k) - r(k)
+///   ξ(k) = ξ(k-1) + Ts e(k-1) + M (x(k) - x(k-1))     (optionally clamped)
 ///   u(k) = u_trim - K_i ξ(k) - K_x (x(k) - x_trim)
-///   ξ(k+1) = ξ(k) + Ts e(k)             (forward accumulation, optionally clamped)
+/// With M = Cc Λ Ψ^-1 (Ψ = ∫0^Ts e^{Ac s} ds, Λ = ∫0^Ts ∫0^s e^{Ac τ} dτ ds; ≈ Ts/2 Cc, the
+/// trapezoidal rule) ξ is exactly the integrator row of the ZOH model design_servo_lqt
+/// regulates, so the loop that runs has the designed closed-loop poles (docs/control.md);
+/// M = 0 is the forward-Euler integrator of laws built from bare gains.
 /// Fixed size, noexcept, no allocation.
 
 #include <algorithm>
@@ -30,9 +34,12 @@ struct ServoLaw {
   Matrix<Scalar, Nu, Ny> K_i = Matrix<Scalar, Nu, Ny>::Zero();  ///< (Nu×Ny) integral gain
   Matrix<Scalar, Nu, Nx> K_x = Matrix<Scalar, Nu, Nx>::Zero();  ///< (Nu×Nx) state gain
   Matrix<Scalar, Ny, Nx> Cc = Matrix<Scalar, Ny, Nx>::Zero();   ///< (Ny×Nx) tracked outputs
-  Scalar Ts{0};                                                 ///< sample time [s]
-  Vector<Scalar, Nu> u_trim = Vector<Scalar, Nu>::Zero();       ///< (Nu) trim input
-  Vector<Scalar, Nx> x_trim = Vector<Scalar, Nx>::Zero();       ///< (Nx) trim state
+  /// (Ny×Nx) weight of the state increment x(k) - x(k-1) in the integrator: Cc Λ Ψ^-1 from
+  /// make_servo_law(gains); zero (forward Euler) from make_servo_law(K_i, K_x, Cc, Ts)
+  Matrix<Scalar, Ny, Nx> M = Matrix<Scalar, Ny, Nx>::Zero();
+  Scalar Ts{0};                                            ///< sample time [s]
+  Vector<Scalar, Nu> u_trim = Vector<Scalar, Nu>::Zero();  ///< (Nu) trim input
+  Vector<Scalar, Nx> x_trim = Vector<Scalar, Nx>::Zero();  ///< (Nx) trim state
   AntiWindup anti_windup = AntiWindup::None;
   Vector<Scalar, Ny> xi_min =
       Vector<Scalar, Ny>::Constant(-std::numeric_limits<Scalar>::infinity());
@@ -41,11 +48,18 @@ struct ServoLaw {
   Vector<Scalar, Nu> u_max = Vector<Scalar, Nu>::Constant(std::numeric_limits<Scalar>::infinity());
 };
 
-/// The servo law's run-time state: the integrals of the tracking errors.
+/// The servo law's run-time state: the integrals of the tracking errors and what the next
+/// step needs of this one to close the sample interval (all Ny-sized).
 template <class Scalar, int Ny>
 struct ServoState {
-  Vector<Scalar, Ny> xi = Vector<Scalar, Ny>::Zero();  ///< (Ny) ∫(Cc x - r) dt
+  Vector<Scalar, Ny> xi = Vector<Scalar, Ny>::Zero();  ///< (Ny) ∫(Cc x - r) dt up to now
   bool saturated = false;                              ///< the last u was clipped
+  bool has_previous = false;  ///< the fields below hold a finite previous sample
+  /// (Ny) ξ(k-1) + Ts e(k-1) - M x(k-1): ξ(k) = xi_open + M x(k)
+  Vector<Scalar, Ny> xi_open = Vector<Scalar, Ny>::Zero();
+  /// (Ny) -K_i' (unclipped - applied u(k-1)): growing ξ_j pushes the clipped inputs further
+  /// out when windup(j) dξ_j > 0
+  Vector<Scalar, Ny> windup = Vector<Scalar, Ny>::Zero();
 };
 
 /// Builds the run-time law from K_i (Nu×Ny), K_x (Nu×Nx), Cc (Ny×Nx) and Ts, refusing wrong
@@ -74,42 +88,54 @@ Result<ServoLaw<typename DKi::Scalar, Nx, Nu, Ny>> make_servo_law(const Eigen::M
   return law;
 }
 
-/// One servo step: computes u from the current integrator, then advances the integrator.
+/// One servo step: closes the last sample interval of the integrator with the new x, then
+/// computes u from it.
 ///
-/// \param x (Nx) state, \param r (Ny) reference of the tracked outputs, \param[out] u (Nu).
+/// \param x (Nx) state, \param r (Ny) reference of the tracked outputs, held until the next
+/// step (the ZOH reference of the design), \param[out] u (Nu), clipped to [u_min, u_max].
 /// \return `Ok`; `InvalidArgument` when x or r has a non-finite entry: u is then computed from
-///         the integrator and the trim alone (x taken at trim), and the integrator is frozen.
+///         the integrator and the trim alone (x taken at trim), and the integrator is frozen
+///         over the intervals that sample bounds.
 /// \note Run time: noexcept, no allocation.
 template <class Scalar, int Nx, int Nu, int Ny>
 Status servo_step(const ServoLaw<Scalar, Nx, Nu, Ny>& law, ServoState<Scalar, Ny>& state,
                   const detail::NonDeduced<Vector<Scalar, Nx>>& x,
                   const detail::NonDeduced<Vector<Scalar, Ny>>& r, Vector<Scalar, Nu>& u) noexcept {
   const bool finite = x.allFinite() && r.allFinite();
+  if (finite && state.has_previous) {
+    // ξ(k) = ξ(k-1) + Ts e(k-1) + M (x(k) - x(k-1)): the exact integral of e over the interval
+    // for the ZOH model (docs/control.md, "Servo integrator").
+    Vector<Scalar, Ny> xi_next = state.xi_open;
+    xi_next.noalias() += law.M * x;
+    if (law.anti_windup == AntiWindup::Clamp) {
+      if (state.saturated) {
+        // Conditional integration: keep a channel's integral where it is when growing it would
+        // push the inputs clipped over that interval further out.
+        for (int j = 0; j < Ny; ++j) {
+          if (state.windup(j) * (xi_next(j) - state.xi(j)) > Scalar(0)) xi_next(j) = state.xi(j);
+        }
+      }
+      xi_next = xi_next.cwiseMax(law.xi_min).cwiseMin(law.xi_max);
+    }
+    state.xi = xi_next;
+  }
   u = law.u_trim;
   u.noalias() -= law.K_i * state.xi;
   if (finite) u.noalias() -= law.K_x * (x - law.x_trim);
   const Vector<Scalar, Nu> unclipped = u;
   u = u.cwiseMax(law.u_min).cwiseMin(law.u_max);
   state.saturated = (u.array() != unclipped.array()).any();
-  if (!finite) return Status::InvalidArgument;
-
+  if (!finite) {
+    state.has_previous = false;
+    return Status::InvalidArgument;
+  }
   Vector<Scalar, Ny> e;
   e.noalias() = law.Cc * x;
   e -= r;
-  Vector<Scalar, Ny> xi_next = state.xi + law.Ts * e;
-  if (law.anti_windup == AntiWindup::Clamp) {
-    if (state.saturated) {
-      // Conditional integration: keep a channel's integral where it is when growing it would
-      // push the clipped inputs further out (du = -K_i dxi points past the violated bound).
-      const Vector<Scalar, Nu> excess = unclipped - u;  // > 0 above u_max, < 0 below u_min
-      for (int j = 0; j < Ny; ++j) {
-        const Vector<Scalar, Nu> du = -law.K_i.col(j) * (xi_next(j) - state.xi(j));
-        if (excess.dot(du) > Scalar(0)) xi_next(j) = state.xi(j);
-      }
-    }
-    xi_next = xi_next.cwiseMax(law.xi_min).cwiseMin(law.xi_max);
-  }
-  state.xi = xi_next;
+  state.xi_open = state.xi + law.Ts * e;
+  state.xi_open.noalias() -= law.M * x;
+  state.windup.noalias() = -law.K_i.transpose() * (unclipped - u);
+  state.has_previous = true;
   return Status::Ok;
 }
 

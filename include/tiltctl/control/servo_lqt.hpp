@@ -9,7 +9,12 @@
 /// then discretised by ZOH at Ts and regulated by the discrete LQR u = -K z = -K_i ∫e - K_x x.
 /// This is the recipe that reproduces the thesis gains (reference/thesis-gains.md).
 
+#include <type_traits>
+
+#include <Eigen/QR>
+
 #include "tiltctl/control/lqr.hpp"
+#include "tiltctl/control/servo_law.hpp"
 #include "tiltctl/core/c2d.hpp"
 
 namespace tiltctl {
@@ -25,7 +30,9 @@ struct ServoGains {
   Matrix<Scalar, Nu, Ny> K_i =
       detail::unset<Matrix<Scalar, Nu, Ny>>();  ///< (Nu×Ny) integral gain (on ∫(Cc x - r) dt)
   Matrix<Scalar, Nu, Nx> K_x = detail::unset<Matrix<Scalar, Nu, Nx>>();  ///< (Nu×Nx) state gain
-  DiscreteModel<Scalar, Nz, Nu> augmented;  ///< ZOH of the augmented model (Ad, Bd, Ts)
+  Matrix<Scalar, Ny, Nx> Cc =
+      detail::unset<Matrix<Scalar, Ny, Nx>>();  ///< (Ny×Nx) the tracked outputs designed for
+  DiscreteModel<Scalar, Nz, Nu> augmented;      ///< ZOH of the augmented model (Ad, Bd, Ts)
   Matrix<Scalar, Nz, Nz> P =
       detail::unset<Matrix<Scalar, Nz, Nz>>();  ///< DARE solution of the augmented problem
   Eigen::Matrix<std::complex<Scalar>, Nz, 1> closed_loop_poles =
@@ -99,6 +106,7 @@ design_servo_lqt(const Eigen::MatrixBase<DerivedA>& Ac, const Eigen::MatrixBase<
   g.K = lqr.value().K;
   g.K_i = lqr.value().K.leftCols(ny);
   g.K_x = lqr.value().K.rightCols(nx);
+  g.Cc = Cc;
   g.augmented.A = d.A;
   g.augmented.B = d.B;
   g.augmented.Ts = Ts;
@@ -106,6 +114,55 @@ design_servo_lqt(const Eigen::MatrixBase<DerivedA>& Ac, const Eigen::MatrixBase<
   g.closed_loop_poles = lqr.value().closed_loop_poles;
   g.residual = lqr.value().residual;
   return g;
+}
+
+/// Builds the run-time law of a servo design, with the integrator the design discretised:
+///   ξ(k) = ξ(k-1) + Ts e(k-1) + M (x(k) - x(k-1)),   M [Φ - I, Γ] = [Ad_ξx - Ts Cc, Bd_ξ],
+/// from the augmented ZOH model Ad = [I Ad_ξx; 0 Φ], Bd = [Bd_ξ; Γ] (M = Cc Λ Ψ^-1; see
+/// docs/control.md). In the nominal loop this is the ξ row of z(k+1) = Ad z + Bd u - Ts [I; 0] r
+/// exactly, so eig(Ad - Bd K) are the poles of the loop that runs.
+/// \tparam Nx, Nu, Ny the law's compile-time sizes; \tparam LawScalar its scalar (default: the
+///   design's; M is computed in the design's precision, then rounded).
+/// \return `InvalidArgument` when the gains' sizes differ from the law's, an entry is not
+///   finite, or the augmented model is not the ZOH of [0 Cc; 0 Ac] (no M solves the equation).
+/// \note Design time. Set anti-windup, limits and trims on the returned value.
+template <int Nx, int Nu, int Ny, class LawScalar = void, class S, int GX, int GU, int GY>
+Result<ServoLaw<std::conditional_t<std::is_void<LawScalar>::value, S, LawScalar>, Nx, Nu, Ny>>
+make_servo_law(const ServoGains<S, GX, GU, GY>& g) {
+  using L = std::conditional_t<std::is_void<LawScalar>::value, S, LawScalar>;
+  using Out = ServoLaw<L, Nx, Nu, Ny>;
+  using W = detail::DesignScalar<S>;
+  auto law =
+      make_servo_law<Nx, Nu, Ny>(g.K_i.template cast<L>().eval(), g.K_x.template cast<L>().eval(),
+                                 g.Cc.template cast<L>().eval(), static_cast<L>(g.augmented.Ts));
+  if (!law.ok()) return law;
+  const MatrixX<W> Ad = g.augmented.A.template cast<W>(), Bd = g.augmented.B.template cast<W>();
+  std::string e = detail::check_size("augmented.A", Ad, Ny + Nx, Ny + Nx, "Ad of z = [xi; x]");
+  if (e.empty()) e = detail::check_size("augmented.B", Bd, Ny + Nx, Nu, "Bd of z = [xi; x]");
+  if (e.empty()) e = detail::check_finite("augmented.A", Ad);
+  if (e.empty()) e = detail::check_finite("augmented.B", Bd);
+  if (!e.empty()) return Result<Out>::failure(Status::InvalidArgument, "make_servo_law: " + e);
+  const W Ts = static_cast<W>(g.augmented.Ts);
+  MatrixX<W> Mt(Nx, Nx + Nu), Rhs(Ny, Nx + Nu);
+  Mt << Ad.bottomRightCorner(Nx, Nx) - MatrixX<W>::Identity(Nx, Nx), Bd.bottomRows(Nx);
+  Rhs << Ad.topRightCorner(Ny, Nx) - Ts * g.Cc.template cast<W>(), Bd.topRows(Ny);
+  // M Mt = Rhs, Mt of full row rank: M' = (Mt')^+ Rhs'.
+  const Eigen::CompleteOrthogonalDecomposition<MatrixX<W>> cod(Mt.transpose());
+  const MatrixX<W> M = cod.solve(Rhs.transpose()).transpose();
+  const W defect = (M * Mt - Rhs).norm();
+  const W scale = Rhs.norm() + M.norm() * Mt.norm();
+  if (cod.rank() < Nx || !M.allFinite() ||
+      !(defect <= W(1e3) * Eigen::NumTraits<W>::epsilon() * std::max(scale, W(1e-300)))) {
+    return Result<Out>::failure(
+        Status::InvalidArgument,
+        detail::format("make_servo_law: the augmented model is not the ZOH of [0 Cc; 0 Ac] at "
+                       "Ts = %g s with these Cc (rank %ld of %d, defect %.3g): pass the "
+                       "ServoGains of design_servo_lqt unchanged",
+                       static_cast<double>(Ts), static_cast<long>(cod.rank()), Nx,
+                       static_cast<double>(defect)));
+  }
+  law.value().M = M.template cast<L>();
+  return law;
 }
 
 }  // namespace tiltctl
