@@ -75,7 +75,7 @@ inline Residuals check(const Eigen::MatrixXd& H, const Eigen::VectorXd& f,
   // row), bounds lo/hi and multiplier w.
   const auto one = [&](long double v, long double mag, double lo, double hi, long double w) {
     const bool has_lo = std::isfinite(lo), has_hi = std::isfinite(hi);
-    const long double L = lo, U = hi;
+    const long double L = static_cast<long double>(lo), U = static_cast<long double>(hi);
     if (has_hi && v > U)
       r.primal = std::max(r.primal, static_cast<double>((v - U) / (1 + std::abs(U) + mag)));
     if (has_lo && v < L)
