@@ -72,7 +72,9 @@ Balance<W> balance_pair(const MatrixX<W>& A, const MatrixX<W>& B, int max_sweeps
     for (Eigen::Index i = 0; i < n; ++i) {
       // Column i of D^-1 A D scales by f, row i (and row i of B) by 1/f.
       const W c = As.col(i).cwiseAbs().sum() - std::abs(As(i, i));
-      const W r = As.row(i).cwiseAbs().sum() - std::abs(As(i, i)) + Bs.row(i).cwiseAbs().sum();
+      // (A row of a B with no columns is never formed: Eigen would offset its null data.)
+      const W rb = m > 0 ? W(Bs.row(i).cwiseAbs().sum()) : W(0);
+      const W r = As.row(i).cwiseAbs().sum() - std::abs(As(i, i)) + rb;
       if (!(r > W(0)) || !std::isfinite(static_cast<double>(r)) ||
           !std::isfinite(static_cast<double>(c))) {
         continue;  // nothing moves this state: its mode is uncontrollable whatever the scaling
@@ -92,7 +94,7 @@ Balance<W> balance_pair(const MatrixX<W>& A, const MatrixX<W>& B, int max_sweeps
       const W f = std::ldexp(W(1), p);
       As.col(i) *= f;
       As.row(i) /= f;
-      Bs.row(i) /= f;
+      if (m > 0) Bs.row(i) /= f;
       bal.d(i) = std::ldexp(bal.d(i), p);
       exp_d(i) += p;
       changed = true;
