@@ -49,7 +49,7 @@ TEST_CASE("the LQT controllers run the §7.3.3 gains", "[bench]") {
         tiltctl::Status::InvalidArgument);
 }
 
-TEST_CASE("one LQT step is u = trim − K1 ξ − Kx χ, then ξ += Ts e", "[bench]") {
+TEST_CASE("one LQT step is u = trim − K1 ξ − Kx χ; the next, with χ held, has ξ += Ts e", "[bench]") {
   const auto c = tb::design_lqt_controller<double, 4>(tb::lqt_design_parameters<double>());
   REQUIRE(c.ok());
   tb::LqtState<double> s;
@@ -63,6 +63,10 @@ TEST_CASE("one LQT step is u = trim − K1 ξ − Kx χ, then ξ += Ts e", "[ben
   Eigen::Vector4d want = law.u_trim - law.K_i * xi0 - law.K_x * m.y;
   CHECK((rep.u - want).cwiseAbs().maxCoeff() < 1e-14);
   CHECK(rep.u(0) > 1.0);  // around the hover thrust
+  // The designed (ZOH) integrator advances over an interval once its end is sampled: with the
+  // state unchanged across the interval, ξ(k) = ξ(k-1) + Ts e(k-1) exactly.
+  CHECK((s.xi - xi0).cwiseAbs().maxCoeff() == 0.0);
+  tb::lqt_step(c.value(), s, m, r);
   CHECK((s.xi - (xi0 + 0.02 * (Eigen::Vector2d(0.05, 0.1) - Eigen::Vector2d(0.2, 0.3))))
             .cwiseAbs()
             .maxCoeff() < 1e-15);
