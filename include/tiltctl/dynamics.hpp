@@ -18,6 +18,7 @@
 #include "tiltctl/dynamics/rotor_kinematics.hpp"
 #include "tiltctl/dynamics/tilt_coupling.hpp"
 #include "tiltctl/dynamics/tilt_joint.hpp"
+#include "tiltctl/dynamics/trim.hpp"
 #include "tiltctl/dynamics/vehicle.hpp"
 #include "tiltctl/dynamics/wrench.hpp"
 #include "tiltctl/dynamics/wrench_jacobians.hpp"
