@@ -64,7 +64,7 @@ struct TrimSettings {
   /// ω ≠ 0.
   WrenchTerms terms = WrenchTerms{};
   int max_iterations = 100;  ///< SQP iterations per solve
-  double tolerance = 1e-12;  ///< on ||residual|| / (m g)
+  double tolerance = 1e-11;  ///< on ||residual|| / (m g)
   /// Return a trim that violates a limit (feasible = false, `note` names the limit) instead of
   /// `Status::Infeasible`: the thrusts that would be needed with the tilts inside their limits.
   bool allow_limit_violation = false;

@@ -98,6 +98,28 @@ void trim_eval(const TrimProblem<Nr>& P, const VectorX<double>& x, Vector<double
 
 enum class TrimSqpEnd { Converged, Stalled };
 
+/// Minimum-norm Gauss–Newton steps in the variables off their bounds (the QP meets the
+/// linearised balance only to its own tolerance), kept while they lower the residual.
+template <int Nr>
+void trim_polish(const TrimProblem<Nr>& P, VectorX<double>& x, const VectorX<double>& lb,
+                 const VectorX<double>& ub, double& residual) {
+  Vector<double, 6> r;
+  MatrixX<double> J(6, P.n);
+  for (int k = 0; k < 3; ++k) {
+    trim_eval(P, x, r, &J);
+    for (Eigen::Index j = 0; j < P.n; ++j) {
+      if (x(j) <= lb(j) + 1e-12 || x(j) >= ub(j) - 1e-12) J.col(j).setZero();
+    }
+    VectorX<double> xt = x + J.completeOrthogonalDecomposition().solve(-r);
+    xt = xt.cwiseMax(lb).cwiseMin(ub);
+    Vector<double, 6> rt;
+    trim_eval(P, xt, rt, nullptr);
+    if (!(rt.norm() < residual)) return;
+    x = xt;
+    residual = rt.norm();
+  }
+}
+
 /// SQP for min ½ Σ wdiag (x − centre)² s.t. r(x) = 0, lb <= x <= ub. Each step solves the QP
 /// on the linearised balance with the Hessian of the Lagrangian (finite differences of Jᵀy,
 /// made positive definite by adding ρ JᵀJ, which leaves the QP's minimiser unchanged, or by
@@ -126,7 +148,10 @@ TrimSqpEnd trim_sqp(const TrimProblem<Nr>& P, VectorX<double>& x, const VectorX<
     residual = r.norm();
     iterations = it;
     if (!std::isfinite(residual)) return TrimSqpEnd::Stalled;
-    if (residual <= P.tol * P.mg && last_small && last_qp) return TrimSqpEnd::Converged;
+    if (residual <= P.tol * P.mg && last_small && last_qp) {
+      trim_polish(P, x, lb, ub, residual);
+      return TrimSqpEnd::Converged;
+    }
     if (it == P.max_iterations) break;
     MatrixX<double> H = MatrixX<double>(wdiag.asDiagonal());
     if (y.squaredNorm() > 0.0) {  // ∇²(yᵀ r) by central differences of Jᵀ y
@@ -396,9 +421,10 @@ TrimOutcome<Nr> solve_trim(const TrimProblem<Nr>& P, bool allow_violation) {
       const std::string who = trim_actuator_name(P, worst, &slot);
       const double sk = xb(Nr + worst);
       const double lim = sk < P.lb(Nr + worst) ? P.lb(Nr + worst) : P.ub(Nr + worst);
-      msg_b = format("%s would need %.4g, beyond its limit %.4g%s", who.c_str(),
-                     trim_actuator_value(P, slot, sk), trim_actuator_value(P, slot, lim),
-                     slot < 0 ? "" : " rad");
+      const char* unit = slot < 0 ? "" : " rad";
+      msg_b = format("%s would need %.4g%s, beyond its limit %.4g%s", who.c_str(),
+                     trim_actuator_value(P, slot, sk), unit, trim_actuator_value(P, slot, lim),
+                     unit);
     }
   }
   TrimOutcome<Nr> o;
