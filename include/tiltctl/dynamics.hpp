@@ -12,6 +12,7 @@
 #include "tiltctl/dynamics/frames.hpp"
 #include "tiltctl/dynamics/hover_trim.hpp"
 #include "tiltctl/dynamics/linearize.hpp"
+#include "tiltctl/dynamics/linearize_trim.hpp"
 #include "tiltctl/dynamics/pwm_map.hpp"
 #include "tiltctl/dynamics/rigid_body.hpp"
 #include "tiltctl/dynamics/rotor.hpp"

@@ -2,7 +2,9 @@
 
 #include <catch2/catch.hpp>
 
+#include <cmath>
 #include <complex>
+#include <limits>
 
 #include <Eigen/Eigenvalues>
 
@@ -95,4 +97,76 @@ TEST_CASE("T9: servo steps respect the rate and position limits", "[dynamics][T9
   CHECK(s1.q == Approx(0.3 * (1.0 - std::exp(-Ts / 0.05))).epsilon(1e-13));
   joint.qdot_max = 1.0;
   CHECK(tiltctl::tilt_servo_rate(joint, tiltctl::TiltServoState<double>{}, 0.3)(0) == Approx(1.0));
+}
+
+namespace {
+
+/// Largest |q_continuous − q_discrete| over a rate-limited step 0 → 0.4 rad (2 s): the
+/// continuous model by RK4 (20 sub-steps per sample) against the discrete step at Ts.
+double actuator_test_rate_limited_gap(double Ts, double* max_rate, double* unlimited_peak) {
+  tiltctl::TiltJoint<double> joint = actuator_test_thesis_joint();
+  joint.q_min = -0.6;
+  joint.qdot_max = 0.5;  // [rad/s]; the unlimited response peaks near 0.94 rad/s
+  const auto d = tiltctl::discretize_tilt_servo(joint, Ts).value();
+  tiltctl::TiltJoint<double> free_joint = joint;
+  free_joint.qdot_max = std::numeric_limits<double>::infinity();
+  tiltctl::TiltServoState<double> c, dsc, fr;
+  const double u = 0.4, h = Ts / 20.0;
+  auto rk4 = [&](const tiltctl::TiltJoint<double>& jt, tiltctl::TiltServoState<double>& s) {
+    auto f = [&](const Eigen::Vector2d& x) {
+      tiltctl::TiltServoState<double> t;
+      t.q = x(0);
+      t.q_dot = x(1);
+      return tiltctl::tilt_servo_rate(jt, t, u);
+    };
+    const Eigen::Vector2d x(s.q, s.q_dot);
+    const Eigen::Vector2d k1 = f(x), k2 = f(x + 0.5 * h * k1), k3 = f(x + 0.5 * h * k2),
+                          k4 = f(x + h * k3);
+    const Eigen::Vector2d xn = x + h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+    s.q = xn(0);
+    s.q_dot = xn(1);
+  };
+  double gap = 0.0;
+  *max_rate = 0.0;
+  *unlimited_peak = 0.0;
+  for (int k = 0; k < static_cast<int>(2.0 / Ts); ++k) {
+    const double q_prev = c.q;
+    for (int i = 0; i < 20; ++i) {
+      rk4(joint, c);
+      rk4(free_joint, fr);
+      *unlimited_peak = std::max(*unlimited_peak, fr.q_dot);
+    }
+    *max_rate = std::max(*max_rate, (c.q - q_prev) / Ts);
+    tiltctl::tilt_servo_step(d, dsc, u);
+    gap = std::max(gap, std::abs(c.q - dsc.q));
+  }
+  return gap;
+}
+
+}  // namespace
+
+TEST_CASE("servo limits: the continuous second-order model honours qdot_max like the step",
+          "[dynamics][T9]") {
+  double rate = 0.0, peak = 0.0;
+  const double gap = actuator_test_rate_limited_gap(1e-3, &rate, &peak);
+  const double gap_half = actuator_test_rate_limited_gap(5e-4, &rate, &peak);
+  INFO("max |q_rk4 - q_step|: " << gap << " (Ts = 1 ms), " << gap_half << " (0.5 ms)");
+  CHECK(peak > 0.9);               // the limit binds
+  CHECK(rate <= 0.5 + 1e-9);       // the continuous model respects it
+  CHECK(gap < 1e-3);
+  CHECK(gap_half < 0.75 * gap);    // and the two forms converge (first order in Ts)
+  // The rate state stops at the limit while the model would push it further.
+  tiltctl::TiltJoint<double> joint = actuator_test_thesis_joint();
+  joint.qdot_max = 0.5;
+  tiltctl::TiltServoState<double> s;
+  s.q = 0.1;
+  s.q_dot = 0.5;
+  const Eigen::Vector2d r = tiltctl::tilt_servo_rate(joint, s, 0.6);
+  CHECK(r(0) == 0.5);
+  CHECK(r(1) == 0.0);
+  s.q_dot = 0.7;  // beyond the limit (not produced by either form): moves at the limit
+  CHECK(tiltctl::tilt_servo_rate(joint, s, 0.6)(0) == 0.5);
+  s.q = 0.6;      // at the upper position limit, moving outward: held
+  s.q_dot = 0.3;
+  CHECK(tiltctl::tilt_servo_rate(joint, s, 0.6)(0) == 0.0);
 }

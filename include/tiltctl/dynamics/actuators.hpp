@@ -76,19 +76,35 @@ TiltServoLinearModel<Scalar> tilt_servo_linear_model(const TiltJoint<Scalar>& jo
   return m;
 }
 
-/// Servo derivatives (q̇, q̈) at `state` for a command (clamped to the joint limits); the
-/// rate is limited to ±qdot_max for FirstOrder. None returns (0, 0): q follows the command.
+/// Servo derivatives (q̇, q̈) at `state` for a command clamped to the joint limits.
+///
+/// Limit semantics, shared with `tilt_servo_step` (docs/dynamics.md "Servo limits"): the joint
+/// moves at most at qdot_max and stays within [q_min, q_max].
+/// * FirstOrder: q̇ = sat((u − q)/τ, ±qdot_max).
+/// * SecondOrder: the position moves at the saturated rate q̇_e = sat(q̇, ±qdot_max) (0 at a
+///   position limit when moving outward); q̈ = ωn²(u − q) − 2ζωn q̇_e, except that the rate
+///   state does not grow past ±qdot_max (q̈ = 0 there while it pushes outward).
+/// * None returns (0, 0): q follows the command.
+/// Run time: noexcept.
 template <class Scalar>
 Vector<Scalar, 2> tilt_servo_rate(const TiltJoint<Scalar>& joint, const TiltServoState<Scalar>& state,
                              Scalar q_cmd) noexcept {
   const Scalar u = std::min(std::max(q_cmd, joint.q_min), joint.q_max);
   const ServoModel<Scalar>& s = joint.servo;
+  const Scalar lim = joint.qdot_max;
   Vector<Scalar, 2> r = Vector<Scalar, 2>::Zero();
   if (s.kind == ServoKind::SecondOrder) {
-    r(0) = state.q_dot;
-    r(1) = s.omega_n * s.omega_n * (u - state.q) - Scalar(2) * s.zeta * s.omega_n * state.q_dot;
+    Scalar qd = std::min(std::max(state.q_dot, -lim), lim);
+    const Scalar qdd = s.omega_n * s.omega_n * (u - state.q) - Scalar(2) * s.zeta * s.omega_n * qd;
+    if ((state.q >= joint.q_max && qd > Scalar(0)) || (state.q <= joint.q_min && qd < Scalar(0))) {
+      qd = Scalar(0);
+    }
+    r(0) = qd;
+    const bool at_top = state.q_dot >= lim && qdd > Scalar(0);
+    const bool at_bottom = state.q_dot <= -lim && qdd < Scalar(0);
+    r(1) = (at_top || at_bottom) ? Scalar(0) : qdd;
   } else if (s.kind == ServoKind::FirstOrder) {
-    r(0) = std::min(std::max((u - state.q) / s.tau, -joint.qdot_max), joint.qdot_max);
+    r(0) = std::min(std::max((u - state.q) / s.tau, -lim), lim);
   }
   return r;
 }
