@@ -21,7 +21,7 @@
 
 #include "tiltctl/core/result.hpp"
 #include "tiltctl/core/types.hpp"
-#include "tiltctl/dynamics/detail/trim_solver.hpp"
+#include "tiltctl/dynamics/detail/trim_solve.hpp"
 #include "tiltctl/dynamics/tilt_coupling.hpp"
 #include "tiltctl/dynamics/vehicle.hpp"
 #include "tiltctl/dynamics/wrench.hpp"
