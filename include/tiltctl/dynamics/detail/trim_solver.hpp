@@ -13,7 +13,7 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
-#include <Eigen/SVD>
+#include <Eigen/QR>
 
 #include "tiltctl/core/result.hpp"
 #include "tiltctl/core/types.hpp"
