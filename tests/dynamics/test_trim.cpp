@@ -327,3 +327,53 @@ TEST_CASE("trim: bad input is refused with what to fix", "[dynamics][trim]") {
   REQUIRE(c.ok());
   CHECK(c.value().q.cwiseAbs().maxCoeff() < 1e-9);
 }
+
+TEST_CASE("trim: the fixed-tilt hexa hovers in place at roll 15 deg, not at 25 deg",
+          "[dynamics][trim]") {
+  // Its rotors are canted ±30° about their arms: the only way it makes lateral force is by
+  // thrusting more on one set of rotors than the other, so its authority ends where a rotor's
+  // thrust reaches 0.
+  const auto v = tiltctl::make_canted_hexa().value();
+  const auto r = tiltctl::trim(v, tiltctl::TrimTarget::attitude(trim_deg(15.0), 0.0, 0.0));
+  REQUIRE(r.ok());
+  const auto& t = r.value();
+  CHECK(t.fully_actuated);
+  CHECK(t.attitude_held);
+  CHECK(t.feasible);
+  CHECK(t.roll == trim_deg(15.0));
+  CHECK(t.pitch == 0.0);
+  for (int i = 0; i < 6; ++i) {
+    const auto& c = v.rotors[static_cast<std::size_t>(i)].coefficients;
+    CHECK(t.f(i) > c.k_f * c.omega_min * c.omega_min);
+    CHECK(t.f(i) < c.k_f * c.omega_max * c.omega_max);
+  }
+  CHECK(trim_balance_error(v, t) <= 1e-9);
+
+  const auto beyond = tiltctl::trim(v, tiltctl::TrimTarget::attitude(trim_deg(25.0), 0.0, 0.0));
+  REQUIRE_FALSE(beyond.ok());
+  CHECK(beyond.status() == tiltctl::Status::Infeasible);
+  const std::string m = beyond.message();
+  INFO(m);
+  CHECK(m.find("thrust of rotor") != std::string::npos);
+  CHECK(m.find("below its minimum 0 N") != std::string::npos);
+}
+
+TEST_CASE("trim: the quad-X needs the attitude of its thrust direction for an acceleration",
+          "[dynamics][trim]") {
+  // Underactuated: for a = (2, 0, 0) m/s² the thrust axis R_WB e3 must be parallel to
+  // a + g e3 (no external force), whatever roll and pitch are commanded; the yaw is kept.
+  const auto v = tiltctl::make_quad_x().value();
+  tiltctl::TrimTarget target = tiltctl::TrimTarget::attitude(0.2, 0.0, 0.3);
+  target.accel_W << 2.0, 0.0, 0.0;
+  const auto r = tiltctl::trim(v, target);
+  REQUIRE(r.ok());
+  const auto& t = r.value();
+  CHECK_FALSE(t.fully_actuated);
+  CHECK_FALSE(t.attitude_held);
+  CHECK(t.note.find("underactuated") != std::string::npos);
+  CHECK(t.yaw == 0.3);
+  const Eigen::Vector3d need = Eigen::Vector3d(2.0, 0.0, v.gravity).normalized();
+  CHECK((t.R_WB().col(2) - need).norm() <= 1e-9);
+  CHECK(t.f.sum() == Approx(v.mass * std::hypot(2.0, v.gravity)).epsilon(1e-9));
+  CHECK(trim_balance_error(v, t) <= 1e-9);
+}

@@ -3,7 +3,8 @@
 /// \file
 /// The five example vehicles, built from geometry (docs/model.md §3 table): the thesis
 /// tilt-rotor bi-copter, the Ryll 2012 lateral-tilt quad, a dual-axis tilt quad, a tri-copter
-/// with a tilting tail and a fixed hexa. Design time; each returns a validated `Vehicle`.
+/// with a tilting tail, a fixed hexa, a fixed quad-X and a fixed-tilt (canted) hexa. Design
+/// time; each returns a validated `Vehicle`.
 
 #include <array>
 #include <limits>
@@ -167,6 +168,38 @@ Result<Vehicle<Scalar, 6>> make_fixed_hexa(const ExampleVehicleParams<Scalar>& p
   for (std::size_t i = 0; i < 6; ++i) gamma[i] = pi / 6 + static_cast<Scalar>(i) * pi / 3;
   auto rotors = detail::example_arm_rotors<Scalar, 6>(gamma, {1, -1, 1, -1, 1, -1}, p);
   return detail::example_vehicle<Scalar, 6>("make_fixed_hexa", rotors, p);
+}
+
+/// Fixed quad-X: γ = 45° + k·90°, σ alternating +1, −1, +1, −1, no tilt joints (rank 4: it
+/// must tilt its body to accelerate sideways).
+template <class Scalar = double>
+Result<Vehicle<Scalar, 4>> make_quad_x(const ExampleVehicleParams<Scalar>& p = {}) {
+  const Scalar pi = detail::pi<Scalar>();
+  auto rotors = detail::example_arm_rotors<Scalar, 4>(
+      {pi / 4, Scalar(3) * pi / 4, Scalar(5) * pi / 4, Scalar(7) * pi / 4}, {1, -1, 1, -1}, p);
+  return detail::example_vehicle<Scalar, 4>("make_quad_x", rotors, p);
+}
+
+/// Fixed-tilt (canted) hexa: the rotors of `make_fixed_hexa` with their thrust axes turned about
+/// their arms by +cant, −cant, +cant, ... (R_mount · Rx(±cant)), no tilt joints. The alternating
+/// cant adds lateral force without a net moment: fully actuated (rank 6) for 0 < cant < 90°,
+/// so it hovers in place at a tilted attitude (Rajappa et al. 2015's layout). With the default
+/// 30° it holds roll up to about 18° in place: beyond that a rotor would need negative thrust.
+template <class Scalar = double>
+Result<Vehicle<Scalar, 6>> make_canted_hexa(const ExampleVehicleParams<Scalar>& p = {},
+                                            Scalar cant = detail::deg(Scalar(30))) {
+  const Scalar pi = detail::pi<Scalar>();
+  std::array<Scalar, 6> gamma{};
+  for (std::size_t i = 0; i < 6; ++i) gamma[i] = pi / 6 + static_cast<Scalar>(i) * pi / 3;
+  auto rotors = detail::example_arm_rotors<Scalar, 6>(gamma, {1, -1, 1, -1, 1, -1}, p);
+  if (rotors.ok()) {
+    for (std::size_t i = 0; i < 6; ++i) {
+      auto& r = rotors.value()[i];
+      const Scalar c = i % 2 == 0 ? cant : -cant;
+      r.R_mount = r.R_mount * detail::axis_rotation(Vector<Scalar, 3>::UnitX().eval(), c);
+    }
+  }
+  return detail::example_vehicle<Scalar, 6>("make_canted_hexa", rotors, p);
 }
 
 }  // namespace tiltctl
