@@ -1,10 +1,12 @@
-// `tiltctl vehicle FILE.toml [--json] [--tilt q1,q2,...] [--frame flu|frd] [--plot out.png]`:
-// reads a vehicle file (docs/dynamics.md "Vehicle files"), and prints the effectiveness
-// matrix at the given tilt, its rank and the hover trim:
+// `tiltctl vehicle FILE.toml [--json] [--tilt q1,q2,...] [--attitude roll,pitch,yaw]
+// [--frame flu|frd] [--plot out.png]`: reads a vehicle file (docs/dynamics.md "Vehicle files"),
+// and prints the effectiveness matrix at the given tilt, its rank and the hover trim (with
+// --attitude: the trim that hovers in place at that attitude):
 //   {"rotors": n, "wrench_order": ["Mx","My","Mz","Fx","Fy","Fz"], "effectiveness": [6 rows],
-//    "rank": r, "hover": {"feasible": b, "thrust": [...], "tilt": [...], "roll": φ, "pitch": θ}}
-// Exit 0 when the vehicle can hover within its limits, 1 when it cannot (or the plot failed),
-// 2 on bad input (one line naming the file, line and key, or the option).
+//    "rank": r, "hover": {"feasible": b, "thrust": [...], "tilt": [...], "roll": φ, "pitch": θ,
+//    "reason": s (only when not feasible: the binding limit, or the attitude it cannot hold)}}
+// Exit 0 when the vehicle can hover (at that attitude) within its limits, 1 when it cannot (or
+// the plot failed), 2 on bad input (one line naming the file, line and key, or the option).
 
 #include <algorithm>
 #include <array>
@@ -12,7 +14,6 @@
 #include <cstdio>
 #include <memory>
 #include <string>
-#include <string_view>
 #include <type_traits>
 #include <vector>
 
@@ -21,11 +22,12 @@
 #include <tiltctl/dynamics/frames.hpp>
 #include <tiltctl/dynamics/hover_trim.hpp>
 #include <tiltctl/dynamics/rotor_kinematics.hpp>
+#include <tiltctl/dynamics/trim.hpp>
 #include <tiltctl/dynamics/wrench.hpp>
 #include <tiltctl/dynamics/wrench_jacobians.hpp>
-#include <tiltctl/io/detail/text_reader.hpp>
 #include <tiltctl/io/vehicle_file.hpp>
 
+#include "cli_args.hpp"
 #include "cli_output.hpp"
 #include "commands.hpp"
 
@@ -42,7 +44,80 @@ struct VehicleOptions {
   bool tilt_given = false;
   std::string frame = "flu";
   std::string plot;  // PNG path, empty: no plot
+  std::string attitude;  // "roll,pitch,yaw" [rad] in the --frame convention
+  bool attitude_given = false;
 };
+
+/// The "hover" object: the level (or free roll/pitch) hover trim, or with --attitude the trim
+/// that holds that attitude in place.
+struct HoverReport {
+  bool found = false;     // thrust and tilt hold a trim (inside the limits or not)
+  bool feasible = false;  // inside every limit, and the commanded attitude held
+  bool level = false;     // hover_trim imposed roll = pitch = 0
+  std::vector<double> thrust, tilt;
+  double roll = std::nan(""), pitch = std::nan("");  // FLU
+  std::string reason;     // why not feasible ("" when feasible)
+};
+
+/// Hover trim without --attitude: level, or roll/pitch free where no level trim exists.
+template <int Nr>
+HoverReport hover_report(const tiltctl::Vehicle<double, Nr>& v) {
+  HoverReport h;
+  const auto trim = tiltctl::hover_trim(v);
+  if (!trim.ok()) {
+    h.reason = trim.message();
+    return h;
+  }
+  const auto& t = trim.value();
+  h.found = true;
+  h.feasible = t.feasible;
+  h.level = t.level;
+  h.reason = t.limits_note;
+  for (int i = 0; i < Nr; ++i) h.thrust.push_back(t.f(i));
+  for (int i = 0; i < Nr; ++i) {
+    for (int j = 0; j < v.rotors[static_cast<std::size_t>(i)].num_joints; ++j) h.tilt.push_back(t.q(i, j));
+  }
+  h.roll = t.roll;
+  h.pitch = t.pitch;
+  return h;
+}
+
+/// The trim in place (no acceleration, no external force) at roll, pitch, yaw [rad, FLU/ENU].
+/// An underactuated vehicle holds only the attitude its thrust direction needs: when that is not
+/// the commanded one, the report says so and is not feasible.
+template <int Nr>
+HoverReport attitude_report(const tiltctl::Vehicle<double, Nr>& v, double roll, double pitch,
+                            double yaw) {
+  HoverReport h;
+  tiltctl::TrimSettings settings;
+  settings.allow_limit_violation = true;  // print what the limits would have to allow
+  const auto trim = tiltctl::trim(v, tiltctl::TrimTarget::attitude(roll, pitch, yaw), settings);
+  if (!trim.ok()) {
+    h.reason = trim.message();
+    return h;
+  }
+  const auto& t = trim.value();
+  h.found = true;
+  for (int i = 0; i < Nr; ++i) h.thrust.push_back(t.f(i));
+  for (int i = 0; i < Nr; ++i) {
+    for (int j = 0; j < v.rotors[static_cast<std::size_t>(i)].num_joints; ++j) h.tilt.push_back(t.q(i, j));
+  }
+  h.roll = t.roll;
+  h.pitch = t.pitch;
+  // The needed attitude of an underactuated vehicle may still be the commanded one (level
+  // hover of a quad): judged on the angles, to well below any attitude a user would command.
+  const bool held = t.attitude_held || (std::abs(t.roll - roll) <= 1e-9 && std::abs(t.pitch - pitch) <= 1e-9);
+  h.feasible = t.feasible && held;
+  if (!t.feasible) {
+    h.reason = t.note;
+  } else if (!held) {
+    h.reason = tiltctl::detail::format(
+        "underactuated: the vehicle cannot hold roll %.6g rad, pitch %.6g rad in place; its "
+        "thrust direction needs roll %.6g rad, pitch %.6g rad",
+        roll, pitch, t.roll, t.pitch);
+  }
+  return h;
+}
 
 /// The tool's JSON number (cli_output.hpp), but -0 written as 0: no "-0" from the sign flips
 /// of the FRD rows.
@@ -56,29 +131,10 @@ std::string tilt_matrix(const tiltctl::Vehicle<double, Nr>& v, const VehicleOpti
   q.setZero();
   std::vector<double> values;
   if (opt.tilt_given) {
-    std::string_view rest = opt.tilt;
-    std::size_t k = 0;
-    while (true) {
-      const std::size_t comma = rest.find(',');
-      std::string_view item = rest.substr(0, comma);
-      while (!item.empty() && item.front() == ' ') item.remove_prefix(1);
-      while (!item.empty() && item.back() == ' ') item.remove_suffix(1);
-      ++k;
-      double x = 0.0;
-      if (tiltctl::io::detail::parse_number(item, x) != tiltctl::io::detail::NumberStatus::Ok ||
-          !std::isfinite(x)) {
-        return printable(opt.file) + ": --tilt: entry " + std::to_string(k) + " " +
-               tiltctl::io::detail::quote(item) + " is not a finite number [rad]";
-      }
-      values.push_back(x);
-      if (comma == std::string_view::npos) break;
-      rest.remove_prefix(comma + 1);
-    }
-    if (static_cast<int>(values.size()) != v.num_tilt_joints()) {
-      return printable(opt.file) + ": --tilt: expected " + std::to_string(v.num_tilt_joints()) +
-             " values (one per [[rotor.tilt]], in file order), found " +
-             std::to_string(values.size());
-    }
+    const std::string e =
+        parse_number_list("--tilt", opt.tilt, static_cast<std::size_t>(v.num_tilt_joints()),
+                          "one per [[rotor.tilt]], in file order", "rad", values);
+    if (!e.empty()) return printable(opt.file) + ": " + e;
   }
   std::size_t k = 0;
   for (int i = 0; i < Nr; ++i) {
@@ -238,18 +294,27 @@ int report_vehicle(const tiltctl::Vehicle<double, Nr>& v, const std::string& nam
   int rank = 0;
   for (Eigen::Index i = 0; i < sv.size(); ++i) rank += sv(i) > 1e-9 * sv(0) ? 1 : 0;
   if (frd) B = tiltctl::wrench_frd_from_flu(B);
-  const auto trim = tiltctl::hover_trim(v);
-  const bool found = trim.ok();
-  const bool feasible = found && trim.value().feasible;
-  // FRD shares x with FLU: roll is the same angle, pitch changes sign (nose up is positive).
-  const double roll = found ? trim.value().roll : std::nan("");
-  const double pitch = found ? (frd ? -trim.value().pitch : trim.value().pitch) : std::nan("");
-  std::vector<double> hover_tilt;
-  for (int i = 0; found && i < Nr; ++i) {
-    for (int j = 0; j < v.rotors[static_cast<std::size_t>(i)].num_joints; ++j) {
-      hover_tilt.push_back(trim.value().q(i, j));
+  HoverReport hover;
+  if (opt.attitude_given) {
+    std::vector<double> att;
+    const std::string e = parse_number_list("--attitude", opt.attitude, 3, "roll,pitch,yaw", "rad", att);
+    if (!e.empty()) {
+      std::fprintf(stderr, "tiltctl vehicle: %s: %s\n", printable(opt.file).c_str(), e.c_str());
+      return kExitBadInput;
     }
+    // FRD/NED: roll is the same angle, pitch changes sign, and the heading is measured from
+    // north clockwise: ψ_ENU = π/2 − ψ_NED (docs/conventions.md).
+    const double yaw = frd ? 0.5 * tiltctl::detail::pi<double>() - att[2] : att[2];
+    hover = attitude_report(v, att[0], frd ? -att[1] : att[1], yaw);
+  } else {
+    hover = hover_report(v);
   }
+  const bool found = hover.found;
+  const bool feasible = hover.feasible;
+  // FRD shares x with FLU: roll is the same angle, pitch changes sign (nose up is positive).
+  const double roll = hover.roll;
+  const double pitch = frd ? -hover.pitch : hover.pitch;
+  const std::vector<double>& hover_tilt = hover.tilt;
   static const char* const rows[6] = {"Mx", "My", "Mz", "Fx", "Fy", "Fz"};
   if (opt.json) {
     std::string out = "{\"rotors\": " + std::to_string(Nr) +
@@ -263,15 +328,16 @@ int report_vehicle(const tiltctl::Vehicle<double, Nr>& v, const std::string& nam
     out += "], \"rank\": " + std::to_string(rank) + ", \"hover\": {\"feasible\": ";
     out += feasible ? "true" : "false";
     out += ", \"thrust\": [";
-    for (int i = 0; found && i < Nr; ++i) {
-      out += (i > 0 ? ", " : "") + vehicle_json_number(trim.value().f(i));
+    for (std::size_t i = 0; i < hover.thrust.size(); ++i) {
+      out += (i > 0 ? ", " : "") + vehicle_json_number(hover.thrust[i]);
     }
     out += "], \"tilt\": [";
     for (std::size_t i = 0; i < hover_tilt.size(); ++i) {
       out += (i > 0 ? ", " : "") + vehicle_json_number(hover_tilt[i]);
     }
-    out += "], \"roll\": " + vehicle_json_number(roll) +
-           ", \"pitch\": " + vehicle_json_number(pitch) + "}}\n";
+    out += "], \"roll\": " + vehicle_json_number(roll) + ", \"pitch\": " + vehicle_json_number(pitch);
+    if (!feasible) out += ", \"reason\": " + json_string(hover.reason);
+    out += "}}\n";
     std::fputs(out.c_str(), stdout);
   } else {
     std::printf("vehicle:   %s (%s), %d rotors, %d tilt joints, mass %g kg, output frame %s\n",
@@ -291,17 +357,16 @@ int report_vehicle(const tiltctl::Vehicle<double, Nr>& v, const std::string& nam
       std::printf("\n");
     }
     std::printf("rank:      %d of 6 (thrust and tilt together)\n", rank);
+    const char* what = opt.attitude_given ? "trim:     " : "hover:    ";
     if (!found) {
-      std::printf("hover:     no equilibrium (%s)\n", trim.message());
+      std::printf("%s no equilibrium (%s)\n", what, printable(hover.reason).c_str());
     } else {
-      const auto& t = trim.value();
-      std::printf("hover:     %s, roll %.6g deg, pitch %.6g deg%s\n",
-                  feasible ? "feasible" : "outside the limits",
-                  roll * 180.0 / tiltctl::detail::pi<double>(),
-                  pitch * 180.0 / tiltctl::detail::pi<double>(), t.level ? " (level)" : "");
-      if (!feasible) std::printf("           %s\n", t.limits_note.c_str());
+      std::printf("%s %s, roll %.6g deg, pitch %.6g deg%s\n", what,
+                  feasible ? "feasible" : "not feasible", roll * 180.0 / tiltctl::detail::pi<double>(),
+                  pitch * 180.0 / tiltctl::detail::pi<double>(), hover.level ? " (level)" : "");
+      if (!feasible) std::printf("           %s\n", printable(hover.reason).c_str());
       std::printf("  thrust:  ");
-      for (int i = 0; i < Nr; ++i) std::printf(" %.6g", t.f(i));
+      for (const double f : hover.thrust) std::printf(" %.6g", f);
       std::printf(" N\n");
       if (!hover_tilt.empty()) {
         std::printf("  tilt:    ");
@@ -372,8 +437,12 @@ void add_vehicle_command(CLI::App& app, Runner& run) {
   cmd->add_option("--frame", opt->frame, "frame of the effectiveness rows and the attitude")
       ->check(CLI::IsMember({"flu", "frd"}));
   cmd->add_option("--plot", opt->plot, "draw top and side views into this PNG (needs gnuplot)");
+  cmd->add_option("--attitude", opt->attitude,
+                  "roll,pitch,yaw [rad] (in the --frame convention): report the trim that "
+                  "hovers in place at that attitude instead of the level hover");
   cmd->callback([opt, cmd, &run] {
     opt->tilt_given = cmd->count("--tilt") > 0;
+    opt->attitude_given = cmd->count("--attitude") > 0;
     run = [opt] { return run_vehicle(*opt); };
   });
 }

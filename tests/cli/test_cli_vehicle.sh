@@ -132,6 +132,38 @@ check "... the message has no raw control character" $(! LC_ALL=C grep -q "$raw_
 check "... and is one line" $([ "$(wc -l <"$tmp.err")" -eq 1 ]; echo $?)
 rm -rf "$dir"
 
+# --attitude: the Ryll quad (tilts within +-0.6 rad) hovers in place at roll 15 deg (0.2618 rad):
+# feasible, the thrust balances m g (sum f cos >= m g), the tilts inside their limits; at roll
+# 0.9 rad it would need more tilt than 0.6 rad: exit 1, a reason naming the limit.
+"$exe" vehicle "$data/ryll_quad.toml" --json --attitude 0.2618,0,0 >"$tmp.out" 2>"$tmp.err"; rc=$?
+check "--attitude 15 deg: ryll exits 0" $([ $rc -eq 0 ]; echo $?)
+pycheck "--attitude: feasible at the commanded roll, tilts inside, no reason" 'd["hover"]["feasible"] is True and abs(d["hover"]["roll"]-0.2618)<1e-12 and d["hover"]["pitch"]==0 and all(abs(q)<=0.6 for q in d["hover"]["tilt"]) and max(abs(q) for q in d["hover"]["tilt"])>0.1 and "reason" not in d["hover"] and sum(d["hover"]["thrust"])>=1.5*9.81'
+"$exe" vehicle "$data/ryll_quad.toml" --json --attitude 0.9,0,0 >"$tmp.out" 2>"$tmp.err"; rc=$?
+check "--attitude beyond authority: exit 1" $([ $rc -eq 1 ]; echo $?)
+pycheck "... not feasible, the reason names the tilt limit" 'd["hover"]["feasible"] is False and "tilt" in d["hover"]["reason"] and "0.6" in d["hover"]["reason"]'
+# The fixed-tilt hexa (rotors canted +-30 deg about their arms, rank 6) hovers in place at
+# roll 15 deg; at 25 deg a rotor would need negative thrust: exit 1, the reason says which.
+"$exe" vehicle "$data/canted_hexa.toml" --json --attitude 0.2618,0,0 >"$tmp.out" 2>"$tmp.err"; rc=$?
+check "--attitude 15 deg: canted hexa exits 0" $([ $rc -eq 0 ]; echo $?)
+pycheck "... feasible, rank 6, no tilt, thrusts positive" 'd["rank"]==6 and d["hover"]["feasible"] is True and d["hover"]["tilt"]==[] and min(d["hover"]["thrust"])>0 and abs(d["hover"]["roll"]-0.2618)<1e-12'
+"$exe" vehicle "$data/canted_hexa.toml" --json --attitude 0.4363,0,0 >"$tmp.out" 2>"$tmp.err"; rc=$?
+check "--attitude 25 deg: canted hexa exits 1" $([ $rc -eq 1 ]; echo $?)
+pycheck "... the reason names the thrust limit" 'd["hover"]["feasible"] is False and "thrust of rotor" in d["hover"]["reason"] and "below its minimum" in d["hover"]["reason"]'
+# The flat hexa is underactuated: level hover holds, a roll cannot be held in place.
+"$exe" vehicle "$data/fixed_hexa.toml" --json --attitude 0,0,0.5 >"$tmp.out" 2>"$tmp.err"; rc=$?
+check "--attitude level (any yaw): hexa exits 0" $([ $rc -eq 0 ]; echo $?)
+"$exe" vehicle "$data/fixed_hexa.toml" --json --attitude 0.2,0,0 >"$tmp.out" 2>"$tmp.err"; rc=$?
+check "--attitude roll on the flat hexa: exit 1" $([ $rc -eq 1 ]; echo $?)
+pycheck "... underactuated, says the attitude it needs" 'd["hover"]["feasible"] is False and "underactuated" in d["hover"]["reason"] and abs(d["hover"]["roll"])<1e-9'
+# FRD: pitch changes sign; the Ryll quad at pitch 0.2 rad FLU is pitch -0.2 rad FRD.
+"$exe" vehicle "$data/ryll_quad.toml" --json --attitude 0,-0.2,0 --frame frd >"$tmp.out" 2>"$tmp.err"; rc=$?
+check "--attitude --frame frd exits 0" $([ $rc -eq 0 ]; echo $?)
+pycheck "... the pitch reported in FRD" 'abs(d["hover"]["pitch"]+0.2)<1e-12 and d["hover"]["feasible"] is True'
+"$exe" vehicle "$data/ryll_quad.toml" --json --attitude 0.1,0 >"$tmp.out" 2>"$tmp.err"; rc=$?
+check "--attitude with two values: exit 2" $([ $rc -eq 2 ] && grep -qF -- '--attitude: expected 3 values (roll,pitch,yaw), found 2' "$tmp.err" && [ ! -s "$tmp.out" ]; echo $?)
+"$exe" vehicle "$data/ryll_quad.toml" --json --attitude 0.1,inf,0 >"$tmp.out" 2>"$tmp.err"; rc=$?
+check "--attitude inf: exit 2" $([ $rc -eq 2 ] && grep -qF -- '--attitude: entry 2 "inf" is not a finite number [rad]' "$tmp.err"; echo $?)
+
 # --help
 "$exe" vehicle --help >"$tmp.out" 2>&1; rc=$?
 check "vehicle --help exits 0" $([ $rc -eq 0 ] && grep -q -- '--tilt' "$tmp.out" && grep -q -- '--plot' "$tmp.out"; echo $?)
