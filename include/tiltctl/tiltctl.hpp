@@ -3,6 +3,7 @@
 /// \file
 /// tiltctl: dynamics and control of multicopters whose rotors tilt. Includes every module.
 
+#include "tiltctl/allocation.hpp"
 #include "tiltctl/bench.hpp"
 #include "tiltctl/control.hpp"
 #include "tiltctl/core.hpp"

@@ -146,6 +146,55 @@ class ActiveSetSolver {
     status_ = Status::InvalidArgument;
     detail_ = "no solve yet";
     ready_ = true;
+    configured_ = true;
+    return Status::Ok;
+  }
+
+  /// \realtime Replaces H and A by new matrices of the same sizes and factors them, keeping the
+  /// settings of the last successful setup(): the run-time counterpart of setup() for problems
+  /// whose Hessian and constraint matrix change between solves (a linearisation that moves).
+  /// Fixed sizes only; noexcept, allocation-free, O(n^3 + n^2 m). Unlike setup() it neither
+  /// computes the spectrum nor writes setup_message() (both allocate or cost an
+  /// eigen-decomposition): H must be positive definite (add a Tikhonov term if need be), and a
+  /// Cholesky pivot at round-off level is refused. Equilibrates H as setup() does, clears the
+  /// working set (the tables of the old H are gone), and condition_estimate() becomes NaN.
+  /// \param[in] H (n×n) symmetric positive definite Hessian
+  /// \param[in] A (m×n) constraint matrix
+  /// \return Ok; InvalidArgument (no successful setup() before, a non-finite entry, an
+  ///         asymmetric H); NonConvex (H not numerically positive definite). After a failure
+  ///         solve() returns InvalidArgument until the next successful setup() or refactor().
+  Status refactor(const MatrixNvNv& H, const MatrixNcNv& A) noexcept {
+    static_assert(Nv != Eigen::Dynamic && Nc != Eigen::Dynamic,
+                  "ActiveSetSolver::refactor() is for fixed sizes (use setup() otherwise)");
+    ready_ = false;
+    proximal_ = false;
+    condition_ = std::numeric_limits<Scalar>::quiet_NaN();
+    detail_ = "refactor failed";
+    if (!configured_) return Status::InvalidArgument;
+    if (!H.allFinite() || !A.allFinite()) return Status::InvalidArgument;
+    bool identity = false;
+    if (!detail::jacobi_scaling(H, d_, identity)) return Status::NonConvex;
+    scaled_ = !identity;
+    unit_ = d_.cwiseInverse();  // exact: powers of two
+    MatrixNvNv Ht = H;
+    MatrixNcNv At = A;
+    if (scaled_) {
+      Ht = d_.asDiagonal() * H * d_.asDiagonal();
+      At = A * d_.asDiagonal();
+    }
+    const Scalar eps = std::numeric_limits<Scalar>::epsilon();
+    if ((Ht - Ht.transpose()).cwiseAbs().maxCoeff() > Scalar(100) * eps * Ht.cwiseAbs().maxCoeff())
+      return Status::InvalidArgument;
+    if (core_.setup(Ht, At, settings_) != Status::Ok) return Status::NonConvex;
+    core_.in.unit = unit_;
+    x_.setZero();
+    mult_bounds_.setZero();
+    mult_rows_.setZero();
+    objective_ = Scalar(0);
+    iterations_ = 0;
+    status_ = Status::InvalidArgument;
+    detail_ = "no solve yet";
+    ready_ = true;
     return Status::Ok;
   }
 
@@ -308,6 +357,7 @@ class ActiveSetSolver {
   Index n_ = 0, m_ = 0;
   Settings settings_{};
   bool ready_ = false;
+  bool configured_ = false;  ///< a setup() succeeded: settings_ are valid for refactor()
   bool scaled_ = false;    ///< D != I
   bool proximal_ = false;  ///< H semidefinite: proximal-point iterations
   Scalar epsilon_ = Scalar(0);

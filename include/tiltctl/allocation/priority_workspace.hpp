@@ -1,0 +1,57 @@
+#pragma once
+
+/// \file
+/// `PriorityWorkspace<Scalar, Nr>`: the run-time scratch of the prioritised allocator (its QP
+/// solver and the data of the last linearisation), and `make_priority_workspace`.
+
+#include <array>
+
+#include "tiltctl/allocation/priority_allocator.hpp"
+#include "tiltctl/core/result.hpp"
+#include "tiltctl/core/status.hpp"
+#include "tiltctl/core/types.hpp"
+#include "tiltctl/qp/active_set_solver.hpp"
+
+namespace tiltctl {
+
+/// Run-time scratch of `allocate`: the QP solver and the data of the last linearisation,
+/// kept for diagnostics (the tests check every level's KKT conditions from it). Build it
+/// with `make_priority_workspace`; one per allocator and thread.
+template <class Scalar, int Nr>
+struct PriorityWorkspace {
+  static constexpr int Nv = 3 * Nr;                 ///< QP variables
+  static constexpr int Nl = kMaxPriorityLevels + 1;  ///< levels plus the preference
+  qp::ActiveSetSolver<Scalar, Nv, 6> qp{};  ///< re-factored per level and linearisation
+  /// (6×Nv) Jacobian of the wrench in the allocator's units (rows / wrench_scale, columns
+  /// times f_max or s_unit) at the last linearisation point.
+  Matrix<Scalar, 6, Nv> J = Matrix<Scalar, 6, Nv>::Zero();
+  Vector<Scalar, 6> residual = Vector<Scalar, 6>::Zero();  ///< (6) (w_des - w(x)) / scale
+  Vector<Scalar, Nv> lower = Vector<Scalar, Nv>::Zero();   ///< (Nv) step bounds, scaled
+  Vector<Scalar, Nv> upper = Vector<Scalar, Nv>::Zero();   ///< (Nv)
+  Vector<Scalar, Nv> pref_target = Vector<Scalar, Nv>::Zero();  ///< preference level target
+  Vector<Scalar, Nv> pref_weight = Vector<Scalar, Nv>::Ones();  ///< its diagonal weights
+  Vector<Scalar, Nv> step = Vector<Scalar, Nv>::Zero();    ///< (Nv) the step taken, scaled
+  /// Per level (then the preference, at index num_levels): the answer of its last QP pass,
+  /// its bound and row multipliers (ActiveSetSolver signs), and the row bounds it was given.
+  std::array<Vector<Scalar, Nv>, static_cast<std::size_t>(Nl)> level_x{}, level_z{};
+  std::array<Vector<Scalar, 6>, static_cast<std::size_t>(Nl)> level_y{}, level_lbA{},
+      level_ubA{};
+  int qp_failures = 0;  ///< level QPs that did not return Ok in the last allocate()
+};
+
+/// Builds the workspace (sets up its QP with the solver's default settings). Design time.
+template <class Scalar, int Nr>
+Result<PriorityWorkspace<Scalar, Nr>> make_priority_workspace(
+    const PriorityAllocator<Scalar, Nr>& /*allocator*/) {
+  using W = PriorityWorkspace<Scalar, Nr>;
+  constexpr int Nv = W::Nv;
+  Result<W> out{W{}};
+  const Status st = out.value().qp.setup(Matrix<Scalar, Nv, Nv>::Identity(),
+                                         Matrix<Scalar, 6, Nv>::Zero());
+  if (st != Status::Ok) {
+    return Result<W>::failure(st, "make_priority_workspace: " + out.value().qp.setup_message());
+  }
+  return out;
+}
+
+}  // namespace tiltctl
