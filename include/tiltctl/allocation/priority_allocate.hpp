@@ -247,6 +247,7 @@ Status allocate(const PriorityAllocator<Scalar, Nr>& allocator,
     ws.qp_failures += detail::solve_levels(al, ws);
     Scalar step = Scalar(0);
     for (int i = 0; i < Nr; ++i) {
+      step = std::max(step, std::abs(ws.step(i)));
       out.f(i) = std::min(std::max(out.f(i) + ws.step(i) * al.f_max(i), b.f_lo(i)), b.f_hi(i));
     }
     for (int k = 0; k < al.map.num_actuators; ++k) {
@@ -254,7 +255,7 @@ Status allocate(const PriorityAllocator<Scalar, Nr>& allocator,
       out.s(k) = std::min(std::max(out.s(k) + ws.step(Nr + k) * al.s_unit(k), b.s_lo(k)), b.s_hi(k));
     }
     out.iterations = it + 1;
-    if (step <= set.step_tolerance) {
+    if (al.map.num_actuators == 0 || step <= set.step_tolerance) {  // fixed rotors: linear
       out.converged = true;
       break;
     }

@@ -1,9 +1,9 @@
 #pragma once
 
 /// \file
-/// The five example vehicles, built from geometry (docs/model.md §3 table): the thesis
-/// tilt-rotor bi-copter, the Ryll 2012 lateral-tilt quad, a dual-axis tilt quad, a tri-copter
-/// with a tilting tail and a fixed hexa. Design time; each returns a validated `Vehicle`.
+/// The example vehicles, built from geometry (docs/model.md §3 table): the thesis tilt-rotor
+/// bi-copter, the Ryll 2012 lateral-tilt quad, a dual-axis tilt quad, a tri-copter with a
+/// tilting tail, a fixed hexa and the FAST-Hex (one actuator tilts all six rotors). Design time; each returns a validated `Vehicle`.
 
 #include <array>
 #include <limits>
@@ -167,6 +167,29 @@ Result<Vehicle<Scalar, 6>> make_fixed_hexa(const ExampleVehicleParams<Scalar>& p
   for (std::size_t i = 0; i < 6; ++i) gamma[i] = pi / 6 + static_cast<Scalar>(i) * pi / 3;
   auto rotors = detail::example_arm_rotors<Scalar, 6>(gamma, {1, -1, 1, -1, 1, -1}, p);
   return detail::example_vehicle<Scalar, 6>("make_fixed_hexa", rotors, p);
+}
+
+/// FAST-Hex (Ryll et al., "FAST-Hex — a morphing hexarotor", ICRA 2017): the fixed hexa's
+/// layout, each rotor tilting about its arm (mount x), all six joints driven by one shared
+/// actuator (index 0) with alternating coupling sign, q_i = (-1)^i s (gain +1, -1, ...), so
+/// the rotors tilt alternately inwards and outwards and the vehicle morphs from under-actuated
+/// (s = 0) to fully actuated (s != 0). |q_i| <= tilt_limit.
+template <class Scalar = double>
+Result<Vehicle<Scalar, 6>> make_fast_hex(const ExampleVehicleParams<Scalar>& p = {}) {
+  const Scalar pi = detail::pi<Scalar>();
+  std::array<Scalar, 6> gamma{};
+  for (std::size_t i = 0; i < 6; ++i) gamma[i] = pi / 6 + static_cast<Scalar>(i) * pi / 3;
+  auto rotors = detail::example_arm_rotors<Scalar, 6>(gamma, {1, -1, 1, -1, 1, -1}, p);
+  if (rotors.ok()) {
+    for (std::size_t i = 0; i < 6; ++i) {
+      TiltJoint<Scalar> j = detail::example_joint(Vector<Scalar, 3>::UnitX().eval(), -p.tilt_limit,
+                                                  p.tilt_limit, p);
+      j.actuator = 0;
+      j.gain = i % 2 == 0 ? Scalar(1) : Scalar(-1);
+      add_tilt_joint(rotors.value()[i], j);
+    }
+  }
+  return detail::example_vehicle<Scalar, 6>("make_fast_hex", rotors, p);
 }
 
 }  // namespace tiltctl

@@ -30,7 +30,10 @@ int solve_levels(const PriorityAllocator<Scalar, Nr>& al, PriorityWorkspace<Scal
   using Vec6 = Vector<Scalar, 6>;
   const auto& set = al.settings;
   const Scalar inf = std::numeric_limits<Scalar>::infinity();
+  // Held axes: as equalities (lbA = ubA; the dual method keeps them in its working set, which
+  // is robust), and, should a solve fail on them, as a slab of +-hold_slack (lbS, ubS).
   Vec6 lbA = Vec6::Constant(-inf), ubA = Vec6::Constant(inf);
+  Vec6 lbS = lbA, ubS = ubA;
   VecN c = VecN::Zero().cwiseMax(ws.lower).cwiseMin(ws.upper);  // stay put unless asked
   int failures = 0;
   MatH H;
@@ -59,25 +62,32 @@ int solve_levels(const PriorityAllocator<Scalar, Nr>& al, PriorityWorkspace<Scal
     }
     const int passes = pref ? 1 : set.proximal_passes;
     bool ok = ws.qp.refactor(H, ws.J) == Status::Ok;
+    bool slab = false;
     for (int p = 0; ok && p < passes; ++p) {
       const VecN f = g - mu * c;
-      ok = ws.qp.solve(f, ws.lower, ws.upper, lbA, ubA) == Status::Ok;
+      ok = ws.qp.solve(f, ws.lower, ws.upper, slab ? lbS : lbA, slab ? ubS : ubA) == Status::Ok;
+      if (!ok && !slab) {
+        slab = true;
+        ws.qp.reset_working_set();
+        ok = ws.qp.solve(f, ws.lower, ws.upper, lbS, ubS) == Status::Ok;
+      }
       if (ok) c = ws.qp.x().cwiseMax(ws.lower).cwiseMin(ws.upper);
     }
     if (!ok) ++failures;
     ws.level_x[ks] = c;
     ws.level_z[ks] = ok ? ws.qp.multipliers_bounds() : VecN::Zero();
     ws.level_y[ks] = ok ? ws.qp.multipliers_constraints() : Vec6::Zero();
-    ws.level_lbA[ks] = lbA;
-    ws.level_ubA[ks] = ubA;
+    ws.level_lbA[ks] = slab ? lbS : lbA;
+    ws.level_ubA[ks] = slab ? ubS : ubA;
     if (pref) break;
     // Hold this level's axes at what it achieved.
     for (int a = 0; a < 6; ++a) {
       if (al.level_of_axis[static_cast<std::size_t>(a)] != k) continue;
       const Scalar held = ws.J.row(a).dot(c);
       const Scalar slack = set.hold_slack * std::max(Scalar(1), std::abs(held));
-      lbA(a) = held - slack;
-      ubA(a) = held + slack;
+      lbA(a) = ubA(a) = held;
+      lbS(a) = held - slack;
+      ubS(a) = held + slack;
     }
   }
   ws.step = c;
