@@ -5,7 +5,6 @@
 
 #include <catch2/catch.hpp>
 
-#include <cstdlib>
 #include <random>
 
 #include <tiltctl/allocation.hpp>
@@ -14,13 +13,6 @@
 namespace {
 
 using V6 = Eigen::Matrix<double, 6, 1>;
-
-/// Samples per vehicle of the random-demand tests: TILTCTL_ALLOCATION_SAMPLES (default 10000;
-/// the brute-force reference runs on a tenth of them).
-int sample_count() {
-  const char* e = std::getenv("TILTCTL_ALLOCATION_SAMPLES");
-  return e != nullptr ? std::max(1, std::atoi(e)) : 10000;
-}
 
 template <int Nr>
 struct Alloc {
