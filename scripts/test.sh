@@ -24,7 +24,7 @@ echo "== Release build and tests"
 # (a third less compile time on 2 cores).
 release_modules="runtime;core"
 if [ "${TILTCTL_QUICK:-0}" = "1" ]; then
-  release_modules="runtime;core;dynamics;control;mpc;io;qp;bench;sim;firmware"
+  release_modules="runtime;core;dynamics;allocation;control;mpc;io;qp;bench;sim;firmware"
 fi
 cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_FLAGS_RELEASE="-O2 -DNDEBUG" \
   -DTILTCTL_TEST_OPTIMIZATION=-O1 -DTILTCTL_WERROR=ON -DTILTCTL_TEST_MODULES="$release_modules"
@@ -41,7 +41,7 @@ san="-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-poin
 CXX=clang++ cmake -S . -B build-sanitize -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG="-O0 -g1" \
   -DCMAKE_CXX_FLAGS="$san" -DCMAKE_EXE_LINKER_FLAGS="$san" \
   -DTILTCTL_BUILD_EXAMPLES=OFF -DTILTCTL_BUILD_BENCHMARKS=OFF -DTILTCTL_INSTALL=OFF \
-  -DTILTCTL_COMPILE_CHECKS=OFF -DTILTCTL_TEST_MODULES="dynamics;control;mpc;io;qp;bench;sim;firmware"
+  -DTILTCTL_COMPILE_CHECKS=OFF -DTILTCTL_TEST_MODULES="dynamics;allocation;control;mpc;io;qp;bench;sim;firmware"
 cmake --build build-sanitize -j "$jobs"
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
   ctest --test-dir build-sanitize -j "$jobs" --output-on-failure

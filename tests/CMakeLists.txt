@@ -12,7 +12,7 @@ set(TILTCTL_TEST_OPTIMIZATION "" CACHE STRING
 
 # Which test executables to build: every module, plus "runtime" (the no-allocation tests).
 # scripts/test.sh's sanitizer build narrows the list to keep CI within its time budget.
-set(TILTCTL_TEST_MODULES "runtime;core;dynamics;control;mpc;io;qp;bench;sim;firmware" CACHE STRING
+set(TILTCTL_TEST_MODULES "runtime;core;dynamics;allocation;control;mpc;io;qp;bench;sim;firmware" CACHE STRING
     "Test executables to build (modules of include/tiltctl, runtime, and firmware: the bench
     firmware of examples/bench_firmware)")
 

@@ -6,6 +6,8 @@
 #include <cmath>
 #include <string>
 
+#include <Eigen/SVD>
+
 #include <tiltctl/dynamics.hpp>
 
 namespace {
@@ -107,4 +109,104 @@ TEST_CASE("T5: the bi-copter in Frame P reproduces thesis eqs 5.35 and 5.36 with
   CHECK(err_errata < 1e-14);
   CHECK(err_same_sign > 0.1);
   CHECK(err_literal_down > 1.0);
+}
+
+namespace {
+
+template <int Nr>
+int example_test_rank(const tiltctl::Matrix<double, 6, Nr>& A) {
+  return static_cast<int>(Eigen::JacobiSVD<tiltctl::Matrix<double, 6, Nr>>(A).rank());
+}
+
+// The hover Jacobian [∂w/∂f, ∂w/∂β] (6 × 2Nr) by central differences of the effectiveness,
+// at zero tilt and thrust f0 per rotor (one joint per rotor).
+template <int Nr>
+tiltctl::Matrix<double, 6, 2 * Nr> example_test_hover_jacobian(const tiltctl::Vehicle<double, Nr>& v,
+                                                                double f0) {
+  tiltctl::Matrix<double, 6, 2 * Nr> A;
+  tiltctl::Matrix<double, 6, Nr> B0, Bp, Bm;
+  tiltctl::Matrix<double, Nr, 2> q = tiltctl::Matrix<double, Nr, 2>::Zero();
+  tiltctl::effectiveness(v, q, B0);
+  A.template leftCols<Nr>() = B0;
+  const double h = 1e-6;
+  for (int i = 0; i < Nr; ++i) {
+    q(i, 0) = h;
+    tiltctl::effectiveness(v, q, Bp);
+    q(i, 0) = -h;
+    tiltctl::effectiveness(v, q, Bm);
+    q(i, 0) = 0.0;
+    A.col(Nr + i) = f0 * (Bp.col(i) - Bm.col(i)) / (2 * h);
+  }
+  return A;
+}
+
+}  // namespace
+
+TEST_CASE("the octocopters: structure, rank and hover trim by closed form", "[dynamics]") {
+  const auto fixed = tiltctl::make_fixed_octo();
+  const auto tilt = tiltctl::make_tilt_octo();
+  REQUIRE(fixed.ok());
+  REQUIRE(tilt.ok());
+  const auto& F = fixed.value();
+  const auto& T = tilt.value();
+  CHECK(F.num_tilt_joints() == 0);
+  CHECK(T.num_tilt_joints() == 8);
+  const double pi = 3.141592653589793;
+  int sigma_sum = 0;
+  for (int i = 0; i < 8; ++i) {
+    const auto& r = F.rotors[static_cast<std::size_t>(i)];
+    const double g = pi / 8 + i * pi / 4;
+    CHECK((r.position - Eigen::Vector3d(0.25 * std::cos(g), 0.25 * std::sin(g), 0)).norm() <
+          1e-15);
+    CHECK(r.axis0() == Eigen::Vector3d::UnitZ());
+    CHECK(r.sigma == (i % 2 == 0 ? 1 : -1));
+    CHECK(T.rotors[static_cast<std::size_t>(i)].joints[0].axis == Eigen::Vector3d::UnitX());
+    CHECK(T.rotors[static_cast<std::size_t>(i)].joints[0].q_max == 0.6);
+    sigma_sum += r.sigma;
+  }
+  CHECK(sigma_sum == 0);
+
+  // Rank: the flat octo makes roll, pitch, yaw and collective only; tilting adds the lateral
+  // forces (the hover Jacobian in thrusts and tilts has full rank).
+  tiltctl::Matrix<double, 6, 8> B;
+  tiltctl::effectiveness(F, tiltctl::Matrix<double, 8, 2>::Zero().eval(), B);
+  CHECK(example_test_rank<8>(B) == 4);
+  CHECK(B.row(3).isZero(0.0));
+  CHECK(B.row(4).isZero(0.0));
+  const double mg = T.mass * T.gravity;
+  CHECK(example_test_rank<16>(example_test_hover_jacobian(T, mg / 8)) == 6);
+  CHECK(example_test_rank<16>(example_test_hover_jacobian(F, mg / 8)) == 4);  // nothing tilts
+
+  // Level hover: f = m g / 8 each (the ring is symmetric and the spins alternate).
+  const tiltctl::Vector<double, 8> f_level = tiltctl::Vector<double, 8>::Constant(mg / 8);
+  tiltctl::Vector<double, 6> hover;
+  hover << 0, 0, 0, 0, 0, mg;
+  CHECK((B * f_level - hover).cwiseAbs().maxCoeff() < 1e-12);
+
+  // The tilt octo hovers level at a roll angle φ, where gravity in B is m g (0, sin φ, cos φ):
+  // tilting rotor i by β_i sends f sin β_i along −τ_i (τ_i = (−sin γ_i, cos γ_i, 0)); with
+  // f_i sin β_i = −(m g sin φ / 4) cos γ_i and f_i cos β_i = m g cos φ / 8 the tangential
+  // forces sum to m g sin φ along y (Σ cos² γ_i = 4), their yaw moments cancel (Σ cos γ_i = 0),
+  // and so do the drag torques of the alternating spins (Σ σ_i cos γ_i τ_i = 0).
+  const double phi = 10.0 * pi / 180.0;
+  tiltctl::Matrix<double, 8, 2> q = tiltctl::Matrix<double, 8, 2>::Zero();
+  tiltctl::Vector<double, 8> f;
+  for (int i = 0; i < 8; ++i) {
+    const double g = pi / 8 + i * pi / 4;
+    const double lateral = -(mg * std::sin(phi) / 4) * std::cos(g), vertical = mg * std::cos(phi) / 8;
+    q(i, 0) = std::atan2(lateral, vertical);
+    f(i) = std::hypot(lateral, vertical);
+    CHECK(std::abs(q(i, 0)) <= T.rotors[static_cast<std::size_t>(i)].joints[0].q_max);
+  }
+  tiltctl::Matrix<double, 6, 8> Bq;
+  tiltctl::effectiveness(T, q, Bq);
+  tiltctl::Vector<double, 6> gravity_B;
+  gravity_B << 0, 0, 0, 0, mg * std::sin(phi), mg * std::cos(phi);
+  CHECK((Bq * f - gravity_B).cwiseAbs().maxCoeff() < 1e-12);
+  // Without the alternating spins the drag torques would not cancel: the closed form relies
+  // on them (all σ = +1 leaves a roll/pitch moment).
+  auto same_spin = T;
+  for (auto& r : same_spin.rotors) r.sigma = 1;
+  tiltctl::effectiveness(same_spin, q, Bq);
+  CHECK((Bq * f - gravity_B).head<2>().cwiseAbs().maxCoeff() > 1e-3);
 }

@@ -127,6 +127,8 @@ TEST_CASE("vehicle files: the example files are the example builders", "[io][veh
   veh_check_example<4>("dual_axis_quad.toml", tiltctl::make_dual_axis_quad());
   veh_check_example<3>("tail_tilt_tricopter.toml", tiltctl::make_tail_tilt_tricopter());
   veh_check_example<6>("fixed_hexa.toml", tiltctl::make_fixed_hexa());
+  veh_check_example<8>("fixed_octo.toml", tiltctl::make_fixed_octo());
+  veh_check_example<8>("tilt_octo.toml", tiltctl::make_tilt_octo());
 }
 
 TEST_CASE("vehicle files: an FRD file is its FLU file converted", "[io][vehicle_file]") {

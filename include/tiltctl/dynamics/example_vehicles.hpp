@@ -1,9 +1,10 @@
 #pragma once
 
 /// \file
-/// The five example vehicles, built from geometry (docs/model.md §3 table): the thesis
+/// The example vehicles, built from geometry (docs/model.md §3 table): the thesis
 /// tilt-rotor bi-copter, the Ryll 2012 lateral-tilt quad, a dual-axis tilt quad, a tri-copter
-/// with a tilting tail and a fixed hexa. Design time; each returns a validated `Vehicle`.
+/// with a tilting tail, a fixed hexa, and a fixed and a tilting flat octocopter. Design time;
+/// each returns a validated `Vehicle`.
 
 #include <array>
 #include <limits>
@@ -167,6 +168,35 @@ Result<Vehicle<Scalar, 6>> make_fixed_hexa(const ExampleVehicleParams<Scalar>& p
   for (std::size_t i = 0; i < 6; ++i) gamma[i] = pi / 6 + static_cast<Scalar>(i) * pi / 3;
   auto rotors = detail::example_arm_rotors<Scalar, 6>(gamma, {1, -1, 1, -1, 1, -1}, p);
   return detail::example_vehicle<Scalar, 6>("make_fixed_hexa", rotors, p);
+}
+
+/// Fixed octocopter, flat X8 (all rotors in one plane): γ = 22.5° + k·45°, σ alternating
+/// +1, −1, ..., no tilt joints (rank 4: roll, pitch, yaw, collective).
+template <class Scalar = double>
+Result<Vehicle<Scalar, 8>> make_fixed_octo(const ExampleVehicleParams<Scalar>& p = {}) {
+  const Scalar pi = detail::pi<Scalar>();
+  std::array<Scalar, 8> gamma{};
+  for (std::size_t i = 0; i < 8; ++i) gamma[i] = pi / 8 + static_cast<Scalar>(i) * pi / 4;
+  auto rotors = detail::example_arm_rotors<Scalar, 8>(gamma, {1, -1, 1, -1, 1, -1, 1, -1}, p);
+  return detail::example_vehicle<Scalar, 8>("make_fixed_octo", rotors, p);
+}
+
+/// Tilting octocopter: the flat X8 of `make_fixed_octo` with each rotor tilting about its arm
+/// (mount x, angle β_i, the Ryll quad's joint), |β_i| <= tilt_limit. Tilting sends each thrust
+/// partly along its rotor's tangent, which adds lateral force and yaw: fully actuated (rank 6).
+template <class Scalar = double>
+Result<Vehicle<Scalar, 8>> make_tilt_octo(const ExampleVehicleParams<Scalar>& p = {}) {
+  const Scalar pi = detail::pi<Scalar>();
+  std::array<Scalar, 8> gamma{};
+  for (std::size_t i = 0; i < 8; ++i) gamma[i] = pi / 8 + static_cast<Scalar>(i) * pi / 4;
+  auto rotors = detail::example_arm_rotors<Scalar, 8>(gamma, {1, -1, 1, -1, 1, -1, 1, -1}, p);
+  if (rotors.ok()) {
+    for (auto& r : rotors.value()) {
+      add_tilt_joint(r, detail::example_joint(Vector<Scalar, 3>::UnitX().eval(), -p.tilt_limit,
+                                              p.tilt_limit, p));
+    }
+  }
+  return detail::example_vehicle<Scalar, 8>("make_tilt_octo", rotors, p);
 }
 
 }  // namespace tiltctl
