@@ -39,7 +39,7 @@ cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_FLAGS_RELEASE="$fl
 # The default target: every suite and count_steps (no tests, no examples in this build), so
 # that the jobs compile several suites at once.
 nice -n 10 cmake --build "$build" -j "${JOBS:-2}"
-suites=(bm_bench bm_control bm_mpc bm_qp bm_dynamics)
+suites=(bm_bench bm_control bm_mpc bm_qp bm_dynamics bm_allocation)
 [ $quick -eq 1 ] || suites+=(bm_design)
 
 pin=()
