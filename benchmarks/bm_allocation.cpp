@@ -187,8 +187,9 @@ template <int Nr, int Tilting>
 void BM_Allocation_Qp(benchmark::State& state) {
   const bool tilting = Tilting != 0;
   const auto vehicle = bench_vehicle<Nr>(Tilting);
-  tiltctl::PriorityAllocatorSettings<double> s;
-  s.sample_time = 0.0025;  // 400 Hz: the rate limits per sample
+  // Default levels (roll/pitch > yaw > Fz > Fx, Fy), no rate limits: the demands jump between
+  // hover and saturation from one call to the next, which no motor follows in one sample.
+  const tiltctl::PriorityAllocatorSettings<double> s;
   const auto al = tiltctl::make_priority_allocator(vehicle, s);
   if (!al.ok()) {
     state.SkipWithError(al.message());
