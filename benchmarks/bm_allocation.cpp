@@ -55,8 +55,7 @@ tiltctl::Vehicle<double, 4> fixed_quad_x() {
             .value();
   }
   return tiltctl::make_vehicle<double, 4>(
-             p.mass, tiltctl::Matrix<double, 3, 3>(p.inertia_diag.asDiagonal()), rotors,
-             p.gravity)
+             p.mass, tiltctl::Matrix<double, 3, 3>(p.inertia_diag.asDiagonal()), rotors, p.gravity)
       .value();
 }
 
@@ -121,7 +120,8 @@ void BM_Allocation_Fast(benchmark::State& state) {
   const auto w = demands(vehicle, false);
   tiltctl::MixerOutput<double, Nr> out;
   int saturated = 0;
-  for (const auto& d : w) saturated += tiltctl::desaturate(mixer.value(), d, out) != tiltctl::Status::Ok;
+  for (const auto& d : w)
+    saturated += tiltctl::desaturate(mixer.value(), d, out) != tiltctl::Status::Ok;
   int none = 0;
   tl::timed_pass(state, kCalls, kRepeats, none, [&](int&, int k) {
     const V6& d = w[static_cast<std::size_t>(k)];
@@ -155,18 +155,18 @@ void BM_Allocation_PinvCheck(benchmark::State& state) {
   state.counters["feasible"] = feasible;
 }
 
-#define TILTCTL_ALLOCATION_FAST(NR, NAME)                 \
-  BENCHMARK_TEMPLATE(BM_Allocation_Fast, NR)              \
-      ->Name("BM_Allocation_Fast/" NAME)                  \
-      ->ArgName("mode")                                   \
-      ->DenseRange(0, 2)                                  \
-      ->Iterations(1)                                     \
-      ->UseManualTime()                                   \
-      ->Unit(benchmark::kMicrosecond);                    \
-  BENCHMARK_TEMPLATE(BM_Allocation_PinvCheck, NR)         \
-      ->Name("BM_Allocation_PinvCheck/" NAME)             \
-      ->Iterations(1)                                     \
-      ->UseManualTime()                                   \
+#define TILTCTL_ALLOCATION_FAST(NR, NAME)         \
+  BENCHMARK_TEMPLATE(BM_Allocation_Fast, NR)      \
+      ->Name("BM_Allocation_Fast/" NAME)          \
+      ->ArgName("mode")                           \
+      ->DenseRange(0, 2)                          \
+      ->Iterations(1)                             \
+      ->UseManualTime()                           \
+      ->Unit(benchmark::kMicrosecond);            \
+  BENCHMARK_TEMPLATE(BM_Allocation_PinvCheck, NR) \
+      ->Name("BM_Allocation_PinvCheck/" NAME)     \
+      ->Iterations(1)                             \
+      ->UseManualTime()                           \
       ->Unit(benchmark::kMicrosecond)
 
 TILTCTL_ALLOCATION_FAST(4, "fixed_quad_x");
@@ -209,8 +209,8 @@ void BM_Allocation_Qp(benchmark::State& state) {
   {  // one untimed pass: how many demands are not fully allocated
     QpWork<Nr> probe = work;
     for (const auto& d : w) {
-      infeasible += tiltctl::allocate(al.value(), probe.ws, d, probe.f, probe.q, out) !=
-                    tiltctl::Status::Ok;
+      infeasible +=
+          tiltctl::allocate(al.value(), probe.ws, d, probe.f, probe.q, out) != tiltctl::Status::Ok;
       probe.f = out.f;
       probe.q = out.q;
     }
@@ -226,11 +226,11 @@ void BM_Allocation_Qp(benchmark::State& state) {
   state.counters["not_ok"] = infeasible;
 }
 
-#define TILTCTL_ALLOCATION_QP(NR, NAME, TILTING) \
+#define TILTCTL_ALLOCATION_QP(NR, NAME, TILTING)     \
   BENCHMARK_TEMPLATE2(BM_Allocation_Qp, NR, TILTING) \
-      ->Name("BM_Allocation_Qp/" NAME)           \
-      ->Iterations(1)                            \
-      ->UseManualTime()                          \
+      ->Name("BM_Allocation_Qp/" NAME)               \
+      ->Iterations(1)                                \
+      ->UseManualTime()                              \
       ->Unit(benchmark::kMicrosecond)
 
 TILTCTL_ALLOCATION_QP(4, "ryll_quad", 1);

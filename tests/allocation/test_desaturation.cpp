@@ -25,8 +25,7 @@ bool desat_contains(const char* haystack, const char* needle) {
 
 template <int Nr>
 tiltctl::FixedRotorMixer<double, Nr> desat_mixer(const tiltctl::Vehicle<double, Nr>& v,
-                                                 tiltctl::Airmode mode,
-                                                 bool normalize = true) {
+                                                 tiltctl::Airmode mode, bool normalize = true) {
   tiltctl::FixedRotorMixerSettings<double, Nr> s;
   s.airmode = mode;
   s.normalize = normalize;
@@ -112,7 +111,7 @@ TEST_CASE("desaturation: flat hexacopter at 97 % collective with a roll demand (
     expect << 0.95, 1.0, 0.95, 0.85, 0.80, 0.85;
     CHECK((out.u - expect).cwiseAbs().maxCoeff() < 1e-12);
     CHECK_FALSE(out.clipped);
-    CHECK(r.dot(out.u) == Approx(0.3).margin(1e-12));  // roll exact
+    CHECK(r.dot(out.u) == Approx(0.3).margin(1e-12));   // roll exact
     CHECK(out.u.mean() == Approx(0.90).margin(1e-12));  // the collective dropped by 0.07
     CHECK(std::abs(out.unallocated(0)) < 1e-12 * std::abs(w_small(0)));
     CHECK(out.unallocated.segment<4>(1).cwiseAbs().maxCoeff() < 1e-12);
@@ -190,16 +189,16 @@ TEST_CASE("desaturation: seeded random demands keep the bounds and PX4's priorit
   std::mt19937 gen(20240611);
   std::uniform_real_distribution<double> unit(-1.0, 1.0), coll(0.0, 1.2);
   int thrust_sufficed = 0, spread_fit = 0, unclipped_yaw = 0, fast_path = 0;
-  for (const auto mode : {tiltctl::Airmode::Disabled, tiltctl::Airmode::RollPitch,
-                          tiltctl::Airmode::RollPitchYaw}) {
+  for (const auto mode :
+       {tiltctl::Airmode::Disabled, tiltctl::Airmode::RollPitch, tiltctl::Airmode::RollPitchYaw}) {
     const auto m = desat_mixer(hexa, mode);
     const double fmax = m.f_max(0);
     for (int k = 0; k < 3000; ++k) {
       // Roll and pitch up to ±0.6 of full output per rotor, yaw up to ±0.4, collective 0–120 %.
       const double yaw = k % 3 == 0 ? 0.0 : 0.4 * unit(gen);
       V6 w;
-      w << 0.6 * fmax * 0.25 * unit(gen), 0.6 * fmax * 0.25 * unit(gen), 0.4 * yaw,
-          0.0, 0.0, 6 * fmax * coll(gen);
+      w << 0.6 * fmax * 0.25 * unit(gen), 0.6 * fmax * 0.25 * unit(gen), 0.4 * yaw, 0.0, 0.0,
+          6 * fmax * coll(gen);
       INFO("mode " << static_cast<int>(mode) << ", demand " << w.transpose());
       tiltctl::MixerOutput<double, 6> out;
       const auto st = tiltctl::desaturate(m, w, out);
@@ -265,8 +264,8 @@ TEST_CASE("desaturation: float follows double", "[allocation][desaturation]") {
   const auto hexa_f = tiltctl::make_fixed_hexa<float>().value();
   std::mt19937 gen(7);
   std::uniform_real_distribution<double> unit(-1.0, 1.0);
-  for (const auto mode : {tiltctl::Airmode::Disabled, tiltctl::Airmode::RollPitch,
-                          tiltctl::Airmode::RollPitchYaw}) {
+  for (const auto mode :
+       {tiltctl::Airmode::Disabled, tiltctl::Airmode::RollPitch, tiltctl::Airmode::RollPitchYaw}) {
     const auto md = desat_mixer(hexa, mode);
     tiltctl::FixedRotorMixerSettings<float, 6> sf;
     sf.airmode = mode;

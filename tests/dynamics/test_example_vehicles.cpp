@@ -121,8 +121,8 @@ int example_test_rank(const tiltctl::Matrix<double, 6, Nr>& A) {
 // The hover Jacobian [∂w/∂f, ∂w/∂β] (6 × 2Nr) by central differences of the effectiveness,
 // at zero tilt and thrust f0 per rotor (one joint per rotor).
 template <int Nr>
-tiltctl::Matrix<double, 6, 2 * Nr> example_test_hover_jacobian(const tiltctl::Vehicle<double, Nr>& v,
-                                                                double f0) {
+tiltctl::Matrix<double, 6, 2 * Nr> example_test_hover_jacobian(
+    const tiltctl::Vehicle<double, Nr>& v, double f0) {
   tiltctl::Matrix<double, 6, 2 * Nr> A;
   tiltctl::Matrix<double, 6, Nr> B0, Bp, Bm;
   tiltctl::Matrix<double, Nr, 2> q = tiltctl::Matrix<double, Nr, 2>::Zero();
@@ -193,7 +193,8 @@ TEST_CASE("the octocopters: structure, rank and hover trim by closed form", "[dy
   tiltctl::Vector<double, 8> f;
   for (int i = 0; i < 8; ++i) {
     const double g = pi / 8 + i * pi / 4;
-    const double lateral = -(mg * std::sin(phi) / 4) * std::cos(g), vertical = mg * std::cos(phi) / 8;
+    const double lateral = -(mg * std::sin(phi) / 4) * std::cos(g);
+    const double vertical = mg * std::cos(phi) / 8;
     q(i, 0) = std::atan2(lateral, vertical);
     f(i) = std::hypot(lateral, vertical);
     CHECK(std::abs(q(i, 0)) <= T.rotors[static_cast<std::size_t>(i)].joints[0].q_max);

@@ -45,7 +45,7 @@ struct FixedRotorMixerSettings {
 /// The design product of `make_fixed_rotor_mixer` (read by `desaturate` and `pinv_feasible`).
 template <class Scalar, int Nr>
 struct FixedRotorMixer {
-  Matrix<Scalar, 6, Nr> B = Matrix<Scalar, 6, Nr>::Zero();  ///< (6×Nr) [m; -] w = B f, FLU
+  Matrix<Scalar, 6, Nr> B = Matrix<Scalar, 6, Nr>::Zero();       ///< (6×Nr) [m; -] w = B f, FLU
   Matrix<Scalar, Nr, 6> B_pinv = Matrix<Scalar, Nr, 6>::Zero();  ///< (Nr×6) f = B⁺ w
   Matrix<Scalar, 6, Nr> B_u = Matrix<Scalar, 6, Nr>::Zero();  ///< (6×Nr) B diag(f_max): w = B_u u
   /// (Nr×6) PX4's mix: columns of B_u⁺ in FRD axes, normalised; u = mix c with c = c_scale ⊙ w.
@@ -56,9 +56,9 @@ struct FixedRotorMixer {
   Vector<Scalar, Nr> u_min = Vector<Scalar, Nr>::Zero();  ///< f_min / f_max
   Vector<Scalar, Nr> u_max = Vector<Scalar, Nr>::Ones();  ///< 1
   Vector<Scalar, Nr> slew_time = Vector<Scalar, Nr>::Zero();  ///< [s] 0: none
-  Airmode airmode = Airmode::Disabled;
-  Scalar yaw_margin = Scalar(0.15);
-  Scalar weak_threshold = Scalar(0.2);
+  Airmode airmode = Airmode::Disabled;                        ///< as in the settings
+  Scalar yaw_margin = Scalar(0.15);                           ///< as in the settings
+  Scalar weak_threshold = Scalar(0.2);                        ///< as in the settings
   int rank = 0;  ///< rank of B (4 for a flat frame: roll, pitch, yaw, collective)
 };
 
@@ -69,8 +69,8 @@ struct MixerOutput {
   Vector<Scalar, Nr> f = Vector<Scalar, Nr>::Zero();  ///< [N] thrusts f_max ⊙ u
   Vector<Scalar, 6> achieved = Vector<Scalar, 6>::Zero();     ///< B f, [M; F] FLU, about the CG
   Vector<Scalar, 6> unallocated = Vector<Scalar, 6>::Zero();  ///< w_des − achieved
-  bool slew_limited = false;  ///< the slew limit moved an output
-  bool clipped = false;       ///< the final clip moved an output (desaturation alone fell short)
+  bool slew_limited = false;                                  ///< the slew limit moved an output
+  bool clipped = false;  ///< the final clip moved an output (desaturation alone fell short)
 };
 
 namespace detail {
@@ -145,14 +145,14 @@ Result<FixedRotorMixer<Scalar, Nr>> make_fixed_rotor_mixer(
   for (int i = 0; i < Nr; ++i) {
     const double st = static_cast<double>(settings.slew_time(i));
     if (!std::isfinite(st) || st < 0.0) {
-      return fail(detail::format("slew_time(%d) = %g s must be finite and >= 0 (0: no limit)",
-                                 i + 1, st));
+      return fail(
+          detail::format("slew_time(%d) = %g s must be finite and >= 0 (0: no limit)", i + 1, st));
     }
   }
   const auto mode = static_cast<int>(settings.airmode);
   if (mode < 0 || mode > 2) {
-    return fail(detail::format("airmode = %d; use Disabled (0), RollPitch (1) or RollPitchYaw (2)",
-                               mode));
+    return fail(
+        detail::format("airmode = %d; use Disabled (0), RollPitch (1) or RollPitchYaw (2)", mode));
   }
   Out m;
   effectiveness(vehicle, Matrix<Scalar, Nr, 2>::Zero().eval(), m.B);
@@ -195,8 +195,8 @@ Status desaturate_impl(const FixedRotorMixer<Scalar, Nr>& m, const Vector<Scalar
                        const Vector<Scalar, Nr>* u_prev, Scalar dt,
                        MixerOutput<Scalar, Nr>& out) noexcept {
   out.slew_limited = out.clipped = false;
-  const bool bad_prev = u_prev != nullptr && (!u_prev->allFinite() || !std::isfinite(dt) ||
-                                              dt < Scalar(0));
+  const bool bad_prev =
+      u_prev != nullptr && (!u_prev->allFinite() || !std::isfinite(dt) || dt < Scalar(0));
   if (!w_des.allFinite() || bad_prev) {  // idle outputs, nothing claimed as achieved
     out.u = m.u_min;
     out.f = m.f_min;
@@ -211,7 +211,8 @@ Status desaturate_impl(const FixedRotorMixer<Scalar, Nr>& m, const Vector<Scalar
     for (int i = 0; i < Nr; ++i) {
       if (!(m.slew_time(i) > Scalar(0))) continue;
       const Scalar step = dt * (m.u_max(i) - m.u_min(i)) / m.slew_time(i);
-      const Scalar lo = (*u_prev)(i) - step, hi = (*u_prev)(i) + step;
+      const Scalar prev = (*u_prev)(i);
+      const Scalar lo = prev - step, hi = prev + step;
       if (out.u(i) > hi || out.u(i) < lo) {
         out.u(i) = std::min(std::max(out.u(i), lo), hi);
         out.slew_limited = true;
