@@ -393,3 +393,50 @@ TEST_CASE("desaturation: make_fixed_rotor_mixer refuses what it cannot mix",
   tiltctl::desaturate(m, V6::Zero().eval(), out);
   CHECK((out.u - m.u_min).cwiseAbs().maxCoeff() < 1e-15);  // zero demand: idle, not below
 }
+
+TEST_CASE("desaturation: a canted fixed-rotor hexa allocates lateral force on the fast path",
+          "[allocation][desaturation]") {
+  // The hexa's rotors with their thrust axes turned about their arms by ±30° (alternating): no
+  // joints, but the effectiveness has rank 6, so a lateral force is allocated too.
+  const auto flat = tiltctl::make_fixed_hexa().value();
+  std::array<tiltctl::RotorSpec<double>, 6> rotors = flat.rotors;
+  for (std::size_t i = 0; i < 6; ++i) {
+    const double cant = (i % 2 == 0 ? 1.0 : -1.0) * 30.0 * 3.141592653589793 / 180.0;
+    rotors[i].R_mount = rotors[i].R_mount *
+                        Eigen::AngleAxisd(cant, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  }
+  const auto canted =
+      tiltctl::make_vehicle<double, 6>(flat.mass, flat.J, rotors, flat.gravity).value();
+  std::mt19937 gen(99);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  for (const auto mode : {tiltctl::Airmode::Disabled, tiltctl::Airmode::RollPitch,
+                          tiltctl::Airmode::RollPitchYaw}) {
+    const auto m = desat_mixer(canted, mode);
+    CHECK(m.rank == 6);
+    int exact = 0;
+    for (int k = 0; k < 500; ++k) {
+      V6 w;
+      w << 0.5 * unit(gen), 0.5 * unit(gen), 0.2 * unit(gen), 3.0 * unit(gen), 3.0 * unit(gen),
+          canted.mass * canted.gravity * (1.0 + 0.5 * unit(gen));
+      tiltctl::MixerOutput<double, 6> out;
+      const auto st = tiltctl::desaturate(m, w, out);
+      CHECK(out.u.minCoeff() >= 0.0);
+      CHECK(out.u.maxCoeff() <= 1.0);
+      CHECK((out.unallocated - (w - desat_wrench(canted, out.f))).cwiseAbs().maxCoeff() < 1e-11);
+      Vn<6> f;
+      V6 w_no_yaw = w;
+      w_no_yaw(2) = 0.0;
+      Vn<6> f_no_yaw;
+      const bool before_yaw_inside = tiltctl::pinv_feasible(m, w_no_yaw, f_no_yaw);
+      if (tiltctl::pinv_feasible(m, w, f) &&
+          (mode == tiltctl::Airmode::RollPitchYaw || before_yaw_inside)) {
+        ++exact;
+        // Full rank: the pseudo-inverse is the inverse, and the whole wrench is allocated.
+        CHECK((desat_wrench(canted, f) - w).cwiseAbs().maxCoeff() < 1e-11);
+        CHECK(st == tiltctl::Status::Ok);
+        CHECK((out.f - f).cwiseAbs().maxCoeff() < 1e-11);
+      }
+    }
+    CHECK(exact > 100);
+  }
+}
