@@ -402,15 +402,15 @@ TEST_CASE("desaturation: a canted fixed-rotor hexa allocates lateral force on th
   std::array<tiltctl::RotorSpec<double>, 6> rotors = flat.rotors;
   for (std::size_t i = 0; i < 6; ++i) {
     const double cant = (i % 2 == 0 ? 1.0 : -1.0) * 30.0 * 3.141592653589793 / 180.0;
-    rotors[i].R_mount = rotors[i].R_mount *
-                        Eigen::AngleAxisd(cant, Eigen::Vector3d::UnitX()).toRotationMatrix();
+    rotors[i].R_mount =
+        rotors[i].R_mount * Eigen::AngleAxisd(cant, Eigen::Vector3d::UnitX()).toRotationMatrix();
   }
   const auto canted =
       tiltctl::make_vehicle<double, 6>(flat.mass, flat.J, rotors, flat.gravity).value();
   std::mt19937 gen(99);
   std::uniform_real_distribution<double> unit(-1.0, 1.0);
-  for (const auto mode : {tiltctl::Airmode::Disabled, tiltctl::Airmode::RollPitch,
-                          tiltctl::Airmode::RollPitchYaw}) {
+  for (const auto mode :
+       {tiltctl::Airmode::Disabled, tiltctl::Airmode::RollPitch, tiltctl::Airmode::RollPitchYaw}) {
     const auto m = desat_mixer(canted, mode);
     CHECK(m.rank == 6);
     int exact = 0;
