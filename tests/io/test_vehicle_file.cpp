@@ -129,6 +129,8 @@ TEST_CASE("vehicle files: the example files are the example builders", "[io][veh
   veh_check_example<6>("fixed_hexa.toml", tiltctl::make_fixed_hexa());
   veh_check_example<4>("quad_x.toml", tiltctl::make_quad_x());
   veh_check_example<6>("canted_hexa.toml", tiltctl::make_canted_hexa());
+  veh_check_example<8>("fixed_octo.toml", tiltctl::make_fixed_octo());
+  veh_check_example<8>("tilt_octo.toml", tiltctl::make_tilt_octo());
 }
 
 TEST_CASE("vehicle files: an FRD file is its FLU file converted", "[io][vehicle_file]") {
