@@ -19,9 +19,14 @@ using Runner = std::function<int()>;
 /// `tiltctl qp FILE [--json]`: solves a .qp, .qps sequence or standard QPS file (cmd_qp.cpp).
 void add_qp_command(CLI::App& app, Runner& run);
 
-/// `tiltctl vehicle FILE.toml [--json] [--tilt q1,...] [--frame flu|frd] [--plot out.png]`:
-/// effectiveness, rank and hover trim of a vehicle file (cmd_vehicle.cpp).
+/// `tiltctl vehicle FILE.toml [--json] [--tilt q1,...] [--attitude r,p,y] [--frame flu|frd]
+/// [--plot out.png]`: effectiveness, rank and hover trim (at an attitude) of a vehicle file
+/// (cmd_vehicle.cpp).
 void add_vehicle_command(CLI::App& app, Runner& run);
+
+/// `tiltctl allocate FILE.toml --wrench Mx,My,Mz,Fx,Fy,Fz [--tilt q1,...] [--thrust f1,...]
+/// [--dt s] [--frame flu|frd] [--json]`: prioritised allocation of one wrench (cmd_allocate.cpp).
+void add_allocate_command(CLI::App& app, Runner& run);
 
 /// `tiltctl simulate FILE.toml [--json] [--out DIR]`: runs the closed-loop experiment of an
 /// experiment file on the simulated bench; CSV, PNG plots and metrics (cmd_simulate.cpp).

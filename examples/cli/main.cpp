@@ -19,6 +19,7 @@ int main(int argc, char** argv) {
   tiltctl_cli::Runner run;
   tiltctl_cli::add_qp_command(app, run);
   tiltctl_cli::add_vehicle_command(app, run);
+  tiltctl_cli::add_allocate_command(app, run);
   tiltctl_cli::add_simulate_command(app, run);
   tiltctl_cli::add_sweep_command(app, run);
   // The first word that is not an option names the subcommand: an unknown one is named back
