@@ -7,7 +7,6 @@
 /// adapters (docs/model.md §2–3).
 
 #include "tiltctl/dynamics/actuators.hpp"
-#include "tiltctl/dynamics/allocation.hpp"
 #include "tiltctl/dynamics/example_vehicles.hpp"
 #include "tiltctl/dynamics/frames.hpp"
 #include "tiltctl/dynamics/hover_trim.hpp"

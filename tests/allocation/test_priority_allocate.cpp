@@ -10,6 +10,8 @@
 #include <tiltctl/allocation.hpp>
 #include <tiltctl/dynamics.hpp>
 
+#include "tiltctl_test/bisection_allocator.hpp"
+
 namespace {
 
 using V6 = Eigen::Matrix<double, 6, 1>;
@@ -143,10 +145,10 @@ TEST_CASE("omega_min > 0: roll kept where the old bisection lost it", "[allocati
   const double fmin = 0.09, rho = 0.3;
   V6 w;
   w << rho, 0, 0, 0, 0, 0;
-  auto old = tiltctl::make_allocator(v);
+  auto old = tiltctl::bisection_reference::make_allocator(v);
   REQUIRE(old.ok());
-  tiltctl::Allocation<double, 6> old_out;
-  tiltctl::allocate(old.value(), w, old_out);
+  tiltctl::bisection_reference::Allocation<double, 6> old_out;
+  tiltctl::bisection_reference::allocate(old.value(), w, old_out);
   CHECK(std::abs(old_out.achieved(0)) < 1e-9);  // what the bisection does: no roll
   auto A = make(v);
   tiltctl::PriorityAllocation<double, 6> out;

@@ -102,9 +102,12 @@ int main() {
   if (tiltctl::rotor_wrench(ryll.value(), tiltctl::WrenchTerms{}, rs, Eigen::Vector3d::Zero().eval(),
                             w) != tiltctl::Status::Ok)
     return 22;
-  const auto allocator = tiltctl::make_allocator(ryll.value());
-  tiltctl::Allocation<double, 4> alloc;
-  if (!allocator.ok() || tiltctl::allocate(allocator.value(), w, alloc) != tiltctl::Status::Ok)
+  const auto allocator = tiltctl::make_priority_allocator(ryll.value());
+  if (!allocator.ok()) return 23;
+  auto alloc_ws = tiltctl::make_priority_workspace(allocator.value());
+  tiltctl::PriorityAllocation<double, 4> alloc;
+  if (!alloc_ws.ok() || tiltctl::allocate(allocator.value(), alloc_ws.value(), w, trim.value().f,
+                                          rs.q, alloc) != tiltctl::Status::Ok)
     return 23;
   const auto coupling = tiltctl::make_tilt_actuator_map(ryll.value());
   if (!coupling.ok() || coupling.value().num_actuators != 4) return 24;

@@ -29,11 +29,6 @@ TEMPLATE_TEST_CASE("dynamics run-time functions do not allocate", "[runtime][dyn
   tiltctl::RotorKinematics<S> k;
   tiltctl::RigidBodyState<S> x;
   tiltctl::RigidBodyDerivative<S> xdot;
-  const auto alloc = tiltctl::make_allocator(quad.value());
-  REQUIRE(alloc.ok());
-  tiltctl::Allocation<S, 4> a;
-  tiltctl::Vector<S, 6> w_des;
-  w_des << S(0.1), S(-0.1), S(50), S(0), S(0), S(15);  // infeasible yaw: the bisection runs too
   auto joint = quad.value().rotors[0].joints[0];
   joint.servo = tiltctl::ServoModel<S>::second_order(S(5.36), S(0.76));
   const auto servo = tiltctl::discretize_tilt_servo(joint, S(0.02));
@@ -69,7 +64,6 @@ TEMPLATE_TEST_CASE("dynamics run-time functions do not allocate", "[runtime][dyn
     x.omega_B = omega;
     const tiltctl::Vector<S, 3> H = tiltctl::rotor_angular_momentum(quad.value(), s);
     ok += H.allFinite() ? 1 : 0;
-    ok += tiltctl::allocate(alloc.value(), w_des, a) == tiltctl::Status::Infeasible;
     ok += tiltctl::tilt_servo_step(servo.value(), ss, S(0.3)) ? 1 : 0;
     Om = tiltctl::motor_step(quad.value().rotors[0], Om, S(500), S(0.02));
     ok += tiltctl::motor_speed_rate(quad.value().rotors[0], Om, S(500)) > S(0) ? 1 : 0;
@@ -85,5 +79,5 @@ TEMPLATE_TEST_CASE("dynamics run-time functions do not allocate", "[runtime][dyn
   tiltctl::rotor_wrench(quad.value(), tiltctl::WrenchTerms{}, s, omega, w);
   tiltctl::wrench_jacobians(quad.value(), tiltctl::WrenchTerms{}, s, omega, J);
   REQUIRE(guard.release() == 0);
-  CHECK(ok == 100);
+  CHECK(ok == 90);
 }

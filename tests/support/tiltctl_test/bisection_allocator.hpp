@@ -1,13 +1,12 @@
 #pragma once
 
 /// \file
-/// Control allocation by the virtual-force form (docs/model.md §2.8, Kamel 2018 generalised):
-/// per rotor u_i = f_i a_i restricted to the directions its joints can reach, so that the
-/// static wrench is exactly linear, w = Σ [[d_i]× − σ_i κ_i I ; I] u_i; pseudo-inverse, then
-/// f_i = |u_i| and the joint angles by inverse kinematics; thrust and tilt limits with the
-/// priority vertical thrust > roll/pitch > lateral force > yaw, and the unallocated wrench
-/// reported.
-/// Set-up at design time; `allocate` is run time (noexcept, fixed size, bounded, no allocation).
+/// The allocator tiltctl had before include/tiltctl/allocation (kept for the tests only, as the
+/// reference of what the prioritised allocator fixes): the virtual-force form, w = Σ [[d_i]× −
+/// σ_i κ_i I ; I] u_i with d_i at zero tilt (pivot offsets ignored) and one-joint axes
+/// perpendicular to the thrust; its pseudo-inverse; then, when a limit is hit, scale factors
+/// on yaw, lateral force, roll/pitch and vertical force shrunk in turn by bisection, which
+/// assumes that feasibility is monotone in each factor (it is not when omega_min > 0).
 
 #include <algorithm>
 #include <cmath>
@@ -22,6 +21,7 @@
 #include "tiltctl/dynamics/wrench.hpp"
 
 namespace tiltctl {
+namespace bisection_reference {
 
 /// The design product of `make_allocator`.
 /// Virtual inputs: rotor i owns rows 3 i .. 3 i + dim_i − 1 of u (dim_i = 1, 2 or 3 for 0, 1
@@ -226,4 +226,5 @@ Status allocate(const Allocator<Scalar, Nr>& al, const detail::NonDeduced<Vector
   return status;
 }
 
+}  // namespace bisection_reference
 }  // namespace tiltctl
