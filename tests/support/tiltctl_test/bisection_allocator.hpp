@@ -53,7 +53,7 @@ struct Allocation {
   Scalar vertical_force_scale = Scalar(1);  ///< fraction of the Fz demand kept
 };
 
-namespace detail {
+namespace bisection_detail {
 
 /// Joint angles for rotor i from its virtual input u (in B); returns f = |u| (or u for fixed
 /// rotors). Two joints: Paden–Kahan subproblems 4 then 1 in the mount frame.
@@ -81,7 +81,7 @@ Scalar allocation_recover(const RotorSpec<Scalar>& r, int dim, const Matrix<Scal
   const Scalar qa = base + delta, qb = base - delta;
   auto wrap = [](Scalar x) { return std::atan2(std::sin(x), std::cos(x)); };
   q1 = std::abs(wrap(qa)) <= std::abs(wrap(qb)) ? wrap(qa) : wrap(qb);
-  const V3 w = axis_rotation(e1, -q1) * t;
+  const V3 w = detail::axis_rotation(e1, -q1) * t;
   // Rot(e2, q2) e3 = w.
   const V3 a_p = e3 - e2 * e2.dot(e3), w_p = w - e2 * e2.dot(w);
   q2 = std::atan2(e2.dot(a_p.cross(w_p)), a_p.dot(w_p));
@@ -119,7 +119,7 @@ bool allocation_try(const Allocator<Scalar, Nr>& al, const Vector<Scalar, 6>& w,
   return ok;
 }
 
-}  // namespace detail
+}  // namespace bisection_detail
 
 /// Builds the allocator: virtual-force basis per rotor (a0; a0 and ē×a0 for one joint, which
 /// must be perpendicular to a0; R^3 for two joints), its 6×3Nr effectiveness and pseudo-inverse,
@@ -180,7 +180,7 @@ Status allocate(const Allocator<Scalar, Nr>& al, const detail::NonDeduced<Vector
   out = Allocation<Scalar, Nr>{};
   if (!w_des.allFinite()) return Status::InvalidArgument;
   Status status = Status::Ok;
-  if (!detail::allocation_try(al, w_des, out)) {
+  if (!bisection_detail::allocation_try(al, w_des, out)) {
     status = Status::Infeasible;
     // Scale factors (yaw, lateral force, roll/pitch, vertical force); the lowest priority
     // is shrunk first.
@@ -197,11 +197,11 @@ Status allocate(const Allocator<Scalar, Nr>& al, const detail::NonDeduced<Vector
     };
     for (int level = 0; level < 4; ++level) {
       s[level] = Scalar(0);
-      if (!detail::allocation_try(al, demand(s), out)) continue;  // still infeasible: next level
+      if (!bisection_detail::allocation_try(al, demand(s), out)) continue;  // still infeasible: next level
       Scalar lo = Scalar(0), hi = Scalar(1);
       for (int it = 0; it < al.bisection_steps; ++it) {
         s[level] = Scalar(0.5) * (lo + hi);
-        if (detail::allocation_try(al, demand(s), out)) {
+        if (bisection_detail::allocation_try(al, demand(s), out)) {
           lo = s[level];
         } else {
           hi = s[level];
@@ -210,7 +210,7 @@ Status allocate(const Allocator<Scalar, Nr>& al, const detail::NonDeduced<Vector
       s[level] = lo;
       break;
     }
-    detail::allocation_try(al, demand(s), out);  // the feasible (or clamped) final allocation
+    bisection_detail::allocation_try(al, demand(s), out);  // the feasible (or clamped) final allocation
     out.yaw_scale = s[0];
     out.lateral_force_scale = s[1];
     out.roll_pitch_scale = s[2];
