@@ -65,6 +65,19 @@ Result<std::array<RotorSpec<Scalar>, N>> example_arm_rotors(
   return rotors;
 }
 
+/// N rotors on a flat ring: γ_k = π/N + k 2π/N (quad-X, hexa, X8), σ alternating +1, −1, ...
+template <class Scalar, std::size_t N>
+Result<std::array<RotorSpec<Scalar>, N>> example_ring_rotors(const ExampleVehicleParams<Scalar>& p) {
+  const Scalar pi = detail::pi<Scalar>();
+  std::array<Scalar, N> gamma{};
+  std::array<int, N> sigma{};
+  for (std::size_t k = 0; k < N; ++k) {
+    gamma[k] = pi / Scalar(N) + static_cast<Scalar>(k) * (Scalar(2) * pi) / Scalar(N);
+    sigma[k] = k % 2 == 0 ? 1 : -1;
+  }
+  return example_arm_rotors<Scalar, N>(gamma, sigma, p);
+}
+
 template <class Scalar>
 TiltJoint<Scalar> example_joint(const Vector<Scalar, 3>& axis, Scalar lo, Scalar hi,
                                 const ExampleVehicleParams<Scalar>& p) {
@@ -164,10 +177,7 @@ Result<Vehicle<Scalar, 3>> make_tail_tilt_tricopter(const ExampleVehicleParams<S
 /// Fixed hexa: γ = 30° + k·60°, σ alternating +1, −1, ..., no tilt joints (rank 4).
 template <class Scalar = double>
 Result<Vehicle<Scalar, 6>> make_fixed_hexa(const ExampleVehicleParams<Scalar>& p = {}) {
-  const Scalar pi = detail::pi<Scalar>();
-  std::array<Scalar, 6> gamma{};
-  for (std::size_t i = 0; i < 6; ++i) gamma[i] = pi / 6 + static_cast<Scalar>(i) * pi / 3;
-  auto rotors = detail::example_arm_rotors<Scalar, 6>(gamma, {1, -1, 1, -1, 1, -1}, p);
+  auto rotors = detail::example_ring_rotors<Scalar, 6>(p);
   return detail::example_vehicle<Scalar, 6>("make_fixed_hexa", rotors, p);
 }
 
@@ -175,9 +185,7 @@ Result<Vehicle<Scalar, 6>> make_fixed_hexa(const ExampleVehicleParams<Scalar>& p
 /// must tilt its body to accelerate sideways).
 template <class Scalar = double>
 Result<Vehicle<Scalar, 4>> make_quad_x(const ExampleVehicleParams<Scalar>& p = {}) {
-  const Scalar pi = detail::pi<Scalar>();
-  auto rotors = detail::example_arm_rotors<Scalar, 4>(
-      {pi / 4, Scalar(3) * pi / 4, Scalar(5) * pi / 4, Scalar(7) * pi / 4}, {1, -1, 1, -1}, p);
+  auto rotors = detail::example_ring_rotors<Scalar, 4>(p);
   return detail::example_vehicle<Scalar, 4>("make_quad_x", rotors, p);
 }
 
@@ -189,10 +197,7 @@ Result<Vehicle<Scalar, 4>> make_quad_x(const ExampleVehicleParams<Scalar>& p = {
 template <class Scalar = double>
 Result<Vehicle<Scalar, 6>> make_canted_hexa(const ExampleVehicleParams<Scalar>& p = {},
                                             Scalar cant = detail::deg(Scalar(30))) {
-  const Scalar pi = detail::pi<Scalar>();
-  std::array<Scalar, 6> gamma{};
-  for (std::size_t i = 0; i < 6; ++i) gamma[i] = pi / 6 + static_cast<Scalar>(i) * pi / 3;
-  auto rotors = detail::example_arm_rotors<Scalar, 6>(gamma, {1, -1, 1, -1, 1, -1}, p);
+  auto rotors = detail::example_ring_rotors<Scalar, 6>(p);
   if (rotors.ok()) {
     for (std::size_t i = 0; i < 6; ++i) {
       auto& r = rotors.value()[i];
@@ -210,10 +215,7 @@ Result<Vehicle<Scalar, 6>> make_canted_hexa(const ExampleVehicleParams<Scalar>& 
 /// (s = 0) to fully actuated (s != 0). |q_i| <= tilt_limit.
 template <class Scalar = double>
 Result<Vehicle<Scalar, 6>> make_fast_hex(const ExampleVehicleParams<Scalar>& p = {}) {
-  const Scalar pi = detail::pi<Scalar>();
-  std::array<Scalar, 6> gamma{};
-  for (std::size_t i = 0; i < 6; ++i) gamma[i] = pi / 6 + static_cast<Scalar>(i) * pi / 3;
-  auto rotors = detail::example_arm_rotors<Scalar, 6>(gamma, {1, -1, 1, -1, 1, -1}, p);
+  auto rotors = detail::example_ring_rotors<Scalar, 6>(p);
   if (rotors.ok()) {
     for (std::size_t i = 0; i < 6; ++i) {
       TiltJoint<Scalar> j = detail::example_joint(Vector<Scalar, 3>::UnitX().eval(), -p.tilt_limit,
@@ -230,10 +232,7 @@ Result<Vehicle<Scalar, 6>> make_fast_hex(const ExampleVehicleParams<Scalar>& p =
 /// +1, −1, ..., no tilt joints (rank 4: roll, pitch, yaw, collective).
 template <class Scalar = double>
 Result<Vehicle<Scalar, 8>> make_fixed_octo(const ExampleVehicleParams<Scalar>& p = {}) {
-  const Scalar pi = detail::pi<Scalar>();
-  std::array<Scalar, 8> gamma{};
-  for (std::size_t i = 0; i < 8; ++i) gamma[i] = pi / 8 + static_cast<Scalar>(i) * pi / 4;
-  auto rotors = detail::example_arm_rotors<Scalar, 8>(gamma, {1, -1, 1, -1, 1, -1, 1, -1}, p);
+  auto rotors = detail::example_ring_rotors<Scalar, 8>(p);
   return detail::example_vehicle<Scalar, 8>("make_fixed_octo", rotors, p);
 }
 
@@ -242,10 +241,7 @@ Result<Vehicle<Scalar, 8>> make_fixed_octo(const ExampleVehicleParams<Scalar>& p
 /// partly along its rotor's tangent, which adds lateral force and yaw: fully actuated (rank 6).
 template <class Scalar = double>
 Result<Vehicle<Scalar, 8>> make_tilt_octo(const ExampleVehicleParams<Scalar>& p = {}) {
-  const Scalar pi = detail::pi<Scalar>();
-  std::array<Scalar, 8> gamma{};
-  for (std::size_t i = 0; i < 8; ++i) gamma[i] = pi / 8 + static_cast<Scalar>(i) * pi / 4;
-  auto rotors = detail::example_arm_rotors<Scalar, 8>(gamma, {1, -1, 1, -1, 1, -1, 1, -1}, p);
+  auto rotors = detail::example_ring_rotors<Scalar, 8>(p);
   if (rotors.ok()) {
     for (auto& r : rotors.value()) {
       add_tilt_joint(r, detail::example_joint(Vector<Scalar, 3>::UnitX().eval(), -p.tilt_limit,
