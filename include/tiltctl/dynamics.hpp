@@ -17,6 +17,7 @@
 #include "tiltctl/dynamics/rigid_body.hpp"
 #include "tiltctl/dynamics/rotor.hpp"
 #include "tiltctl/dynamics/rotor_kinematics.hpp"
+#include "tiltctl/dynamics/servo_model.hpp"
 #include "tiltctl/dynamics/tilt_coupling.hpp"
 #include "tiltctl/dynamics/tilt_joint.hpp"
 #include "tiltctl/dynamics/trim.hpp"

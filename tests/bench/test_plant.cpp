@@ -4,6 +4,7 @@
 
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
@@ -197,4 +198,61 @@ TEST_CASE("the plant runs in float", "[bench]") {
   x(tb::kPlantTheta4) = 0.1f;
   tb::plant_rhs(plant, x, tb::hover_command(plant), f);
   CHECK(std::abs(f(tb::kPlantTheta4Dot) + plant.p.c * std::sin(0.1f)) < 1e-5f);
+}
+
+TEST_CASE("the bench plant's servo states are the shared servo model, continuous and discrete",
+          "[bench][servo]") {
+  // A 0.2 rad step of tilt 1 inside the excursion [0, 0.3491] (overshoot 2.6 %), thrusts at
+  // hover: the plant's α1 states, RK4 of servo_rate on their own, the exact ZOH step and the
+  // closed-form step response of s² + 8.145 s + 28.695.
+  tb::BenchPlant<double> plant{tb::identified_parameters<double>(), {}};
+  const tiltctl::ServoModel<double>& m = plant.p.servo[0];
+  const double Ts = 0.02, u_step = 0.2, h = Ts / 20.0;
+  Cmd u = tb::hover_command(plant);
+  u(2) = u_step;
+  PV x = tb::hover_state(plant);
+  tiltctl::ServoLimits<double> lim;  // the bench limits the command: inside them, none bind
+  lim.q_min = plant.p.alpha_min;
+  lim.q_max = plant.p.alpha_max;
+  const auto d = tiltctl::discretize_servo(m, lim, Ts);
+  REQUIRE(d.ok());
+  tiltctl::TiltServoState<double> c, z;
+  const double wd = m.omega_n * std::sqrt(1.0 - m.zeta * m.zeta);
+  double gap_plant = 0.0, gap_zoh = 0.0, gap_exact = 0.0, peak = 0.0;
+  auto rhs = [&](double, const PV& xs, PV& xd) { tb::plant_rhs(plant, xs, u, xd); };
+  for (int k = 1; k <= 150; ++k) {
+    REQUIRE(tiltctl::sim::rk4_sample(rhs, (k - 1) * Ts, Ts, 20, x) == 20);
+    for (int i = 0; i < 20; ++i) {
+      auto f = [&](const Eigen::Vector2d& v) {
+        tiltctl::TiltServoState<double> t;
+        t.q = v(0);
+        t.q_dot = v(1);
+        return tiltctl::servo_rate(m, lim, t, u_step);
+      };
+      const Eigen::Vector2d v(c.q, c.q_dot);
+      const Eigen::Vector2d k1 = f(v), k2 = f(v + 0.5 * h * k1), k3 = f(v + 0.5 * h * k2),
+                            k4 = f(v + h * k3);
+      const Eigen::Vector2d vn = v + h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+      c.q = vn(0);
+      c.q_dot = vn(1);
+    }
+    REQUIRE(tiltctl::servo_step(d.value(), z, u_step));
+    const double t = k * Ts;
+    const double exact =
+        u_step * (1.0 - std::exp(-m.zeta * m.omega_n * t) *
+                            (std::cos(wd * t) + m.zeta / std::sqrt(1 - m.zeta * m.zeta) * std::sin(wd * t)));
+    gap_plant = std::max({gap_plant, std::abs(x(tb::kPlantAlpha1) - c.q),
+                          std::abs(x(tb::kPlantAlpha1Dot) - c.q_dot)});
+    gap_zoh = std::max(gap_zoh, std::abs(z.q - c.q));
+    gap_exact = std::max(gap_exact, std::abs(z.q - exact));
+    peak = std::max(peak, x(tb::kPlantAlpha1));
+  }
+  INFO("plant vs RK4 " << gap_plant << ", ZOH vs RK4 " << gap_zoh << ", ZOH vs closed form "
+                       << gap_exact << " rad; peak " << peak << " rad");
+  CHECK(peak > u_step * 1.01);       // the overshoot is there
+  CHECK(peak < plant.p.alpha_max);   // and inside the excursion
+  CHECK(gap_plant < 1e-14);
+  CHECK(gap_zoh < 1e-9);
+  CHECK(gap_exact < 1e-13);
+  CHECK(x(tb::kPlantAlpha2) == 0.0);  // tilt 2 held at its zero command
 }

@@ -24,8 +24,8 @@ TEST_CASE("the sweep varies the plant and keeps the controller's model", "[bench
       CHECK(c.spec.plant.p.e_tilt[1] == base.plant.p.e_tilt[1]);
     }
     if (c.label == "plant servo bandwidth x2") {
-      CHECK(c.spec.plant.p.servo[0].wn2 == Approx(4 * base.plant.p.servo[0].wn2));
-      CHECK(c.spec.plant.p.servo[0].two_zeta_wn == Approx(2 * base.plant.p.servo[0].two_zeta_wn));
+      CHECK(c.spec.plant.p.servo[0].wn2() == Approx(4 * base.plant.p.servo[0].wn2()));
+      CHECK(c.spec.plant.p.servo[0].two_zeta_wn() == Approx(2 * base.plant.p.servo[0].two_zeta_wn()));
     }
   }
   CHECK(found);

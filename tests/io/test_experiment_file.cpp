@@ -86,9 +86,9 @@ void exp_compare_parameters(ExpDiff& d, const std::string& p,
   d.num(p + ".b2", a.b2, b.b2);
   d.nums(p + ".L", a.L, b.L);
   for (std::size_t i = 0; i < 2; ++i) {
-    d.num(p + ".servo[" + std::to_string(i) + "].wn2", a.servo[i].wn2, b.servo[i].wn2);
-    d.num(p + ".servo[" + std::to_string(i) + "].two_zeta_wn", a.servo[i].two_zeta_wn,
-          b.servo[i].two_zeta_wn);
+    CHECK(a.servo[i].kind == b.servo[i].kind);
+    d.num(p + ".servo[" + std::to_string(i) + "].omega_n", a.servo[i].omega_n, b.servo[i].omega_n);
+    d.num(p + ".servo[" + std::to_string(i) + "].zeta", a.servo[i].zeta, b.servo[i].zeta);
   }
   d.nums(p + ".motor_pole", a.motor_pole, b.motor_pole);
   d.num(p + ".f_hover", a.f_hover, b.f_hover);
@@ -226,10 +226,7 @@ TEST_CASE("experiment files: every key is read and converted (decoupled)",
   e.seed = 42;
   auto& p = e.plant.p;
   p = tiltctl::bench::calculated_parameters<double>();
-  for (auto& s : p.servo) {  // servo_speed = 2
-    s.wn2 *= 4.0;
-    s.two_zeta_wn *= 2.0;
-  }
+  for (auto& s : p.servo) s.omega_n *= 2.0;  // servo_speed = 2
   p.a41 = 12.5;
   p.c = 3.0;
   p.mu4 = 0.5;
@@ -348,7 +345,8 @@ TEST_CASE("experiment files: defaults of the optional keys", "[io][experiment_fi
   CHECK_FALSE(s.plant.options.motor_lag);
   CHECK(s.plant.options.clamp_tilt);
   CHECK(s.plant.options.clamp_thrust);
-  CHECK(s.plant.p.servo[0].wn2 == tiltctl::bench::identified_parameters<double>().servo[0].wn2);
+  CHECK(s.plant.p.servo[0].omega_n ==
+        tiltctl::bench::identified_parameters<double>().servo[0].omega_n);
   CHECK(s.sensors.encoder_counts_per_rev == 4000);
   CHECK(s.sensors.theta4_noise == 0.0);
   CHECK(s.sensors.gyro_noise == 0.0);
@@ -382,9 +380,10 @@ TEST_CASE("experiment files: defaults of the optional keys", "[io][experiment_fi
         exp_with("parameters = \"identified\"", "parameters = \"identified\"\nservo_speed = 0.5"));
     REQUIRE(fast.ok());
     const auto id = tiltctl::bench::identified_parameters<double>();
-    CHECK(fast.value().plant.p.servo[1].wn2 == Approx(0.25 * id.servo[1].wn2));
-    CHECK(fast.value().plant.p.servo[1].two_zeta_wn == Approx(0.5 * id.servo[1].two_zeta_wn));
-    CHECK(fast.value().design_parameters.servo[1].wn2 == id.servo[1].wn2);
+    CHECK(fast.value().plant.p.servo[1].wn2() == Approx(0.25 * id.servo[1].wn2()));
+    CHECK(fast.value().plant.p.servo[1].two_zeta_wn() == Approx(0.5 * id.servo[1].two_zeta_wn()));
+    CHECK(fast.value().plant.p.servo[1].zeta == id.servo[1].zeta);
+    CHECK(fast.value().design_parameters.servo[1].omega_n == id.servo[1].omega_n);
   }
 }
 

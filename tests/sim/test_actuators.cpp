@@ -4,6 +4,8 @@
 
 #include <catch2/catch.hpp>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 
@@ -169,6 +171,40 @@ TEST_CASE("make_first_order_lag refuses bad parameters", "[sim][actuators]") {
              Catch::StartsWith("make_first_order_lag: Ts = 0 s must be finite and > 0"));
   CHECK_THAT(tiltctl::sim::make_first_order_lag(Eigen::Vector2d(0.1, -0.1), 0.02).message(),
              Catch::StartsWith("make_first_order_lag: tau(1) = -0.1 must be"));
+}
+
+TEST_CASE("a lag built from first-order servo models steps like the servo model's own step",
+          "[sim][actuators]") {
+  using tiltctl::ServoModel;
+  const double Ts = 0.01;
+  const std::array<ServoModel<double>, 2> servos = {ServoModel<double>::first_order(0.08),
+                                                    ServoModel<double>{}};  // None: no lag
+  const auto lag = tiltctl::sim::make_first_order_lag(servos, Ts);
+  REQUIRE(lag.ok());
+  CHECK(lag.value().tau(0) == 0.08);
+  CHECK(lag.value().tau(1) == 0.0);
+  // The servo model's exact ZOH step, without limits, is the same first-order response.
+  const auto d = tiltctl::discretize_servo(servos[0], tiltctl::ServoLimits<double>{}, Ts);
+  REQUIRE(d.ok());
+  tiltctl::TiltServoState<double> s;
+  tiltctl::sim::FirstOrderLagState<double, 2> st;
+  Eigen::Vector2d y;
+  double gap = 0.0;
+  for (int k = 0; k < 200; ++k) {
+    const double u = k < 100 ? 0.3 : -0.1;
+    REQUIRE(tiltctl::sim::lag_step(lag.value(), st, Eigen::Vector2d(u, u), y) == Status::Ok);
+    REQUIRE(tiltctl::servo_step(d.value(), s, u));
+    gap = std::max(gap, std::fabs(y(0) - s.q));
+    REQUIRE(y(1) == u);
+  }
+  CHECK(gap < 1e-15);
+  const double e = std::exp(-100 * Ts / 0.08);  // 1 s of the lag
+  CHECK(std::fabs(s.q - (-0.1 + (0.3 * (1 - e) + 0.1) * e)) < 1e-14);
+  const std::array<ServoModel<double>, 1> second = {ServoModel<double>::second_order(5.0, 0.7)};
+  CHECK_THAT(tiltctl::sim::make_first_order_lag(second, Ts).message(),
+             Catch::StartsWith("make_first_order_lag: servos[0] is second order"));
+  CHECK_THAT(tiltctl::sim::make_first_order_lag(servos, 0.0).message(),
+             Catch::StartsWith("make_first_order_lag: Ts = 0 s"));
 }
 
 TEMPLATE_TEST_CASE("actuator chain: clamp, then rate limit, then quantise", "[sim][actuators]",

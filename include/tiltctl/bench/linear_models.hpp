@@ -12,6 +12,7 @@
 #include "tiltctl/bench/parameters.hpp"
 #include "tiltctl/core/c2d.hpp"
 #include "tiltctl/core/state_space.hpp"
+#include "tiltctl/dynamics/servo_model.hpp"
 
 namespace tiltctl::bench {
 
@@ -117,11 +118,16 @@ ContinuousModel<Scalar> observer_model(const BenchParameters<Scalar>& p) {
   m.A(5, 5) = -p.mu2;
   m.A(3, 6) = p.e_tilt[0];
   m.A(3, 7) = -p.e_tilt[1];
-  m.A(6, 8) = m.A(7, 9) = Scalar(1);
   for (int i = 0; i < 2; ++i) {
-    m.A(8 + i, 6 + i) = -p.servo[static_cast<std::size_t>(i)].wn2;
-    m.A(8 + i, 8 + i) = -p.servo[static_cast<std::size_t>(i)].two_zeta_wn;
-    m.B(8 + i, 2 + i) = p.servo[static_cast<std::size_t>(i)].wn2;
+    // The servo's (A, B) in [αef_i, α̇ef_i], spread over 8.16's order [αef1 αef2 α̇ef1 α̇ef2].
+    const auto s = servo_linear_model(p.servo[static_cast<std::size_t>(i)]);
+    const int q = 6 + i, qd = 8 + i;
+    m.A(q, q) = s.A(0, 0);
+    m.A(q, qd) = s.A(0, 1);
+    m.A(qd, q) = s.A(1, 0);
+    m.A(qd, qd) = s.A(1, 1);
+    m.B(q, 2 + i) = s.B(0);
+    m.B(qd, 2 + i) = s.B(1);
   }
   m.B(1, kF1) = p.L[0];
   m.B(1, kF2) = -p.L[1];
@@ -191,13 +197,11 @@ Result<LateralModel<Scalar>> lateral_model_with_tilt_dynamics(
   c.A.topLeftCorner(4, 4) = d.A;
   c.B.topLeftCorner(4, 2) = d.B.leftCols(2);
   for (int i = 0; i < 2; ++i) {
-    const auto& s = p.servo[static_cast<std::size_t>(i)];
+    const auto s = servo_linear_model(p.servo[static_cast<std::size_t>(i)]);
     const int a = 4 + 2 * i;    // αef_i, α̇ef_i
     c.A(3, a) = d.B(3, 2 + i);  // the tilt effectiveness acts through αef_i
-    c.A(a, a + 1) = Scalar(1);
-    c.A(a + 1, a) = -s.wn2;
-    c.A(a + 1, a + 1) = -s.two_zeta_wn;
-    c.B(a + 1, 2 + i) = s.wn2;
+    c.A.template block<2, 2>(a, a) = s.A;
+    c.B.template block<2, 1>(a, 2 + i) = s.B;
   }
   return detail::close_inner_loop(c, K_bar, Ts);
 }

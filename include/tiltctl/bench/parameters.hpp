@@ -11,15 +11,9 @@
 #include <array>
 
 #include "tiltctl/dynamics/pwm_map.hpp"
+#include "tiltctl/dynamics/servo_model.hpp"
 
 namespace tiltctl::bench {
-
-/// Second-order tilt servo, unit DC gain (eq 8.13):  α̈ = ωn² (α_cmd − α) − 2ζωn α̇.
-template <class Scalar = double>
-struct ServoParameters {
-  Scalar wn2{0};          ///< ωn² [1/s²]
-  Scalar two_zeta_wn{0};  ///< 2ζωn [1/s]
-};
 
 /// The TRBC bench: coefficients of eq 8.1 / 5.41–5.42 per unit of each input, in the thesis's
 /// normalised form (each one already divided by its inertia term). Joint angles: θ1 lateral
@@ -38,7 +32,9 @@ struct BenchParameters {
   Scalar b2{0};  ///< l2/den2: thrust effectiveness in θ2; B(θ̈2, f) = [b2, b2]   [1/(N s²)]
   std::array<Scalar, 2> L{};  ///< L1/Izz4, L2/Izz4: thrust torque on θ4; B(θ̈4, f) = [L1, −L2]
                               ///<                                               [1/(N s²)]
-  std::array<ServoParameters<Scalar>, 2> servo{};  ///< tilt servos 1 and 2 (eq 8.13)
+  /// Tilt servos 1 and 2: second order, α̈ = ωn² (α_cmd − α) − 2ζωn α̇ (eq 8.13), the library's
+  /// one servo model (built from the printed ωn², 2ζωn by `ServoModel::from_polynomial`).
+  std::array<ServoModel<Scalar>, 2> servo{};
   std::array<Scalar, 2> motor_pole{};  ///< motor lags p (eqs 6.4, 6.5): ḟ = p (f_cmd − f) [1/s]
   Scalar f_hover{0};    ///< trim thrust of each motor (ch. IV: 1.7 N)                 [N]
   Scalar alpha_min{0};  ///< tilt mechanism excursion, lower (eq 8.34)                 [rad]
@@ -71,8 +67,9 @@ namespace detail {
 // What Table 6.1 does not distinguish: the actuators, the trim and the mechanism's limits.
 template <class Scalar>
 void set_bench_actuators(BenchParameters<Scalar>& p) {
-  p.servo = {ServoParameters<Scalar>{Scalar(28.695), Scalar(8.145)},
-             ServoParameters<Scalar>{Scalar(28.228), Scalar(8.033)}};
+  // Eq 8.13 prints each servo as s² + 2ζωn s + ωn².
+  p.servo = {ServoModel<Scalar>::from_polynomial(Scalar(28.695), Scalar(8.145)),
+             ServoModel<Scalar>::from_polynomial(Scalar(28.228), Scalar(8.033))};
   p.motor_pole = {Scalar(9.072), Scalar(8.895)};
   p.f_hover = Scalar(1.7);
   p.alpha_min = Scalar(0);
@@ -140,14 +137,11 @@ BenchParameters<Scalar> lqt_design_parameters() {
   return p;
 }
 
-/// The same set with servos `speed` times faster (ωn scaled, ζ kept): ωn² ← s² ωn²,
-/// 2ζωn ← s 2ζωn. For "what if the servo were faster/slower" studies.
+/// The same set with servos `speed` times faster: ωn ← s ωn, ζ kept (so ωn² scales by s²
+/// and 2ζωn by s). For "what if the servo were faster/slower" studies.
 template <class Scalar>
 BenchParameters<Scalar> with_servo_speed(BenchParameters<Scalar> p, Scalar speed) {
-  for (auto& s : p.servo) {
-    s.wn2 *= speed * speed;
-    s.two_zeta_wn *= speed;
-  }
+  for (auto& s : p.servo) s.omega_n *= speed;
   return p;
 }
 

@@ -20,6 +20,7 @@
 
 #include "tiltctl/bench/parameters.hpp"
 #include "tiltctl/core/types.hpp"
+#include "tiltctl/dynamics/servo_model.hpp"
 
 namespace tiltctl::bench {
 
@@ -133,12 +134,19 @@ void plant_rhs(const BenchPlant<Scalar>& plant, const PlantVector<Scalar>& x,
   const Scalar a1 = servo ? x(kPlantAlpha1) : v(2), a2 = servo ? x(kPlantAlpha2) : v(3);
   const Scalar f1 = o.motor_lag ? x(kPlantF1) : v(0), f2 = o.motor_lag ? x(kPlantF2) : v(1);
   if (servo) {
-    x_dot(kPlantAlpha1) = x(kPlantAlpha1Dot);
-    x_dot(kPlantAlpha2) = x(kPlantAlpha2Dot);
-    x_dot(kPlantAlpha1Dot) =
-        p.servo[0].wn2 * (v(2) - x(kPlantAlpha1)) - p.servo[0].two_zeta_wn * x(kPlantAlpha1Dot);
-    x_dot(kPlantAlpha2Dot) =
-        p.servo[1].wn2 * (v(3) - x(kPlantAlpha2)) - p.servo[1].two_zeta_wn * x(kPlantAlpha2Dot);
+    // The shared servo model on the command limited above. The excursion limit acts on the
+    // command only (as in the thesis), so the servo itself runs without limits.
+    const ServoLimits<Scalar> none{};
+    for (int i = 0; i < 2; ++i) {
+      const int a = kPlantAlpha1 + 2 * i;  // α_i, α̇_i
+      TiltServoState<Scalar> s;
+      s.q = x(a);
+      s.q_dot = x(a + 1);
+      const Vector<Scalar, 2> r =
+          servo_rate(p.servo[static_cast<std::size_t>(i)], none, s, v(2 + i));
+      x_dot(a) = r(0);
+      x_dot(a + 1) = r(1);
+    }
   }
   if (o.motor_lag) {
     x_dot(kPlantF1) = p.motor_pole[0] * (v(0) - x(kPlantF1));

@@ -4,44 +4,12 @@
 /// A revolute tilt joint between a rotor's mount frame and its thrust axis, with its limits, its
 /// servo model and its coupling to an actuator (docs/model.md §2.1, §2.7, §3).
 
-#include <cstdint>
 #include <limits>
 
 #include "tiltctl/core/types.hpp"
+#include "tiltctl/dynamics/servo_model.hpp"
 
 namespace tiltctl {
-
-/// Which model the servo that drives a tilt joint follows (docs/model.md §2.7).
-enum class ServoKind : std::uint8_t {
-  None,         ///< ideal: q follows its command instantly
-  FirstOrder,   ///< qdot = (q_cmd - q) / tau
-  SecondOrder,  ///< qddot = omega_n^2 (q_cmd - q) - 2 zeta omega_n qdot (thesis eq 8.13)
-};
-
-/// Parameters of a tilt servo. Only the fields of its `kind` are used.
-template <class Scalar = double>
-struct ServoModel {
-  ServoKind kind = ServoKind::None;  ///< which model
-  Scalar tau = Scalar(0);            ///< [s] time constant (FirstOrder), > 0
-  Scalar omega_n = Scalar(0);        ///< [rad/s] natural frequency (SecondOrder), > 0
-  Scalar zeta = Scalar(0);           ///< [-] damping ratio (SecondOrder), > 0
-
-  /// First-order servo with time constant `tau` [s].
-  static ServoModel first_order(Scalar tau_s) noexcept {
-    ServoModel m;
-    m.kind = ServoKind::FirstOrder;
-    m.tau = tau_s;
-    return m;
-  }
-  /// Second-order servo s^2 + 2 zeta omega_n s + omega_n^2 (thesis eq 8.13).
-  static ServoModel second_order(Scalar omega_n_rad_s, Scalar zeta_) noexcept {
-    ServoModel m;
-    m.kind = ServoKind::SecondOrder;
-    m.omega_n = omega_n_rad_s;
-    m.zeta = zeta_;
-    return m;
-  }
-};
 
 /// One revolute joint of a rotor's tilt chain: R_i = R0_i · Rot(e_i1, q_i1) · Rot(e_i2, q_i2)
 /// (docs/model.md §2.1). Build rotors with `rotor_from_arm` / `rotor_from_axis`, add joints with
@@ -87,10 +55,7 @@ struct TiltJoint {
     j.q_min = static_cast<NewScalar>(q_min);
     j.q_max = static_cast<NewScalar>(q_max);
     j.qdot_max = static_cast<NewScalar>(qdot_max);
-    j.servo.kind = servo.kind;
-    j.servo.tau = static_cast<NewScalar>(servo.tau);
-    j.servo.omega_n = static_cast<NewScalar>(servo.omega_n);
-    j.servo.zeta = static_cast<NewScalar>(servo.zeta);
+    j.servo = servo.template cast<NewScalar>();
     j.origin_offset = origin_offset.template cast<NewScalar>();
     j.actuator = actuator;
     j.gain = static_cast<NewScalar>(gain);

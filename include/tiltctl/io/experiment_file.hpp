@@ -20,7 +20,7 @@
 /// tilt = "servo"              # "ideal" | "servo" (default "servo")
 /// lateral = "physical"        # "physical" | "third_order_6_11" (default "physical")
 /// motor_lag = false           # clamp_tilt = true, clamp_thrust = true (defaults)
-/// servo_speed = 1.0           # > 0: wn2 *= s^2, two_zeta_wn *= s on both servos
+/// servo_speed = 1.0           # > 0: omega_n *= s (zeta kept) on both servos
 /// # overrides of single BenchParameters fields (bench/parameters.hpp), in its units:
 /// # a41, c (finite), mu1, mu2, mu4 (>= 0), b2, f_hover (> 0), e_tilt, L, motor_pole (2 entries
 /// # > 0), f_min (2 entries >= 0), f_max (2 entries > f_min), alpha_min_deg < alpha_max_deg

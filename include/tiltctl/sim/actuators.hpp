@@ -6,7 +6,9 @@
 ///   - `Saturation`: clamp to [u_min, u_max], reporting which channels were cut and by how much.
 ///   - `RateLimit`: at most delta_max change per sample.
 ///   - `Quantizer`: round to the nearest multiple of a resolution (a DAC, a PWM step).
-///   - `FirstOrderLag`: τ ẏ + y = u, discretised exactly for a held input (a = e^(−Ts/τ)).
+///   - `FirstOrderLag`: τ ẏ + y = u, discretised exactly for a held input (a = e^(−Ts/τ)); the
+///     first-order `ServoModel` of dynamics (servo_model.hpp) without its limits, and it can be
+///     built from such models.
 ///   - `ActuatorChain`: clamp → rate limit → quantise, in that order.
 /// `make_*` take fixed-size N×1 vectors or expressions (`V::Constant(0.1)`), validate them and
 /// return `Result` (design time). The step functions are run time: noexcept, fixed size, no
@@ -17,53 +19,17 @@
 /// last applied one if u_out is kept between samples), the other channels are processed, and
 /// the step returns `Status::InvalidArgument`. The plant never receives a NaN from them.
 
+#include <array>
 #include <cmath>
+#include <cstddef>
 #include <limits>
 #include <string>
 
 #include "tiltctl/core/result.hpp"
 #include "tiltctl/core/status.hpp"
 #include "tiltctl/core/types.hpp"
-
-// Per-channel kernels shared by the elements and the chain (in tiltctl::detail: a
-// tiltctl::sim::detail would hide it from sim code).
-namespace tiltctl::detail {
-template <class Scalar>
-Scalar actuator_clamp(Scalar u, Scalar lo, Scalar hi) noexcept {
-  return u < lo ? lo : (u > hi ? hi : u);
-}
-template <class Scalar>
-Scalar actuator_rate_limit(Scalar u, Scalar prev, Scalar delta, bool& limited) noexcept {
-  // Compare the change, but return u itself when within the limit: prev + (u − prev) may
-  // differ from u in the last bit.
-  const Scalar d = u - prev;
-  if (d > delta || d < -delta) {
-    limited = true;
-    return d > delta ? prev + delta : prev - delta;
-  }
-  return u;
-}
-template <class Scalar>
-Scalar actuator_quantize(Scalar u, Scalar step) noexcept {
-  return step > Scalar(0) ? step * std::round(u / step) : u;
-}
-template <class D, int N>  // set-up inputs are fixed-size N×1 vector expressions
-constexpr void actuator_require_vector() noexcept {
-  static_assert(D::ColsAtCompileTime == 1 && D::RowsAtCompileTime == N && N > 0,
-                "actuator parameters are N x 1 vectors of one compile-time size N");
-}
-/// "" or the message for the first entry of v that `bad` refuses.
-template <class Scalar, int N, class Bad>
-std::string actuator_check(const char* name, const Vector<Scalar, N>& v, Bad bad,
-                           const char* rule) {
-  for (int i = 0; i < N; ++i) {
-    if (bad(v(i))) {
-      return format("%s(%d) = %g must be %s", name, i, static_cast<double>(v(i)), rule);
-    }
-  }
-  return {};
-}
-}  // namespace tiltctl::detail
+#include "tiltctl/dynamics/servo_model.hpp"
+#include "tiltctl/sim/detail/actuator_kernels.hpp"
 
 namespace tiltctl::sim {
 
@@ -250,7 +216,8 @@ Status quantize(const Quantizer<Scalar, N>& quantizer,
   return status;
 }
 
-/// τ ẏ + y = u per channel, for u held over each sample of Ts (a motor or servo lag).
+/// τ ẏ + y = u per channel, for u held over each sample of Ts (a motor or servo lag in the
+/// command's units: the first-order `ServoModel` without limits, one τ per channel).
 template <class Scalar, int N>
 struct FirstOrderLag {
   static_assert(N > 0, "run-time actuator models have compile-time sizes");
@@ -294,6 +261,31 @@ Result<FirstOrderLag<typename D::Scalar, D::RowsAtCompileTime>> make_first_order
     lag.a(i) = t > 0.0 ? static_cast<Scalar>(std::exp(-static_cast<double>(Ts) / t)) : Scalar(0);
   }
   return lag;
+}
+
+/// The lags of N first-order servo models (`ServoModel::first_order(τ)`; `ServoKind::None` is
+/// τ = 0, no lag): the same τ ẏ + y = u as the servo model's `servo_step`, per channel and
+/// without the angle/rate limits (put a `Saturation` or `RateLimit` before it for those).
+/// \return `InvalidArgument` for a second-order model (it has two states per channel: use
+/// `discretize_servo`/`servo_step`), or as the τ-vector form does. Design time.
+template <class Scalar, std::size_t N>
+Result<FirstOrderLag<Scalar, static_cast<int>(N)>> make_first_order_lag(
+    const std::array<ServoModel<Scalar>, N>& servos, detail::NonDeduced<Scalar> Ts) {
+  constexpr int n = static_cast<int>(N);
+  using Out = FirstOrderLag<Scalar, n>;
+  Vector<Scalar, n> tau;
+  for (int i = 0; i < n; ++i) {
+    const ServoModel<Scalar>& s = servos[static_cast<std::size_t>(i)];
+    if (s.kind == ServoKind::SecondOrder) {
+      return Result<Out>::failure(
+          Status::InvalidArgument,
+          detail::format("make_first_order_lag: servos[%d] is second order; a lag takes first-order "
+                         "or no servo models (use discretize_servo for the second order)",
+                         i));
+    }
+    tau(i) = s.kind == ServoKind::FirstOrder ? s.tau : Scalar(0);
+  }
+  return make_first_order_lag(tau, Ts);
 }
 
 /// y ← u + a (y − u), then y_out = y: the continuous lag's value at the end of a sample over
