@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Builds everything and runs every test, each test once, in the build where it checks most:
 #   1. the Release build (what users run: the tool, the examples, the benchmarks at -O2):
-#      core's tests, the no-allocation tests (NDEBUG, optimised run-time code), header and
+#      core's and allocation's tests (the latter at 10 000 random demands per vehicle), the no-allocation tests (NDEBUG, optimised run-time code), header and
 #      -fno-exceptions checks, install/find_package test, CLI tests, benchmark smoke runs;
 #   2. the tests of every other module (dynamics, control, mpc, io, qp, bench, sim, and the
 #      bench firmware) built by
@@ -22,7 +22,9 @@ jobs=$(nproc 2>/dev/null || echo 2)
 echo "== Release build and tests"
 # -O2, the level the benchmark figures in docs/benchmarks.md are measured at; the tests at -O1
 # (a third less compile time on 2 cores).
-release_modules="runtime;core"
+# "allocation" runs here at its default of 10 000 random demands per vehicle; the sanitizer
+# build below runs it again on a small explicit sample.
+release_modules="runtime;core;allocation"
 if [ "${TILTCTL_QUICK:-0}" = "1" ]; then
   release_modules="runtime;core;dynamics;allocation;control;mpc;io;qp;bench;sim;firmware"
 fi
@@ -43,7 +45,10 @@ CXX=clang++ cmake -S . -B build-sanitize -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FL
   -DTILTCTL_BUILD_EXAMPLES=OFF -DTILTCTL_BUILD_BENCHMARKS=OFF -DTILTCTL_INSTALL=OFF \
   -DTILTCTL_COMPILE_CHECKS=OFF -DTILTCTL_TEST_MODULES="dynamics;allocation;control;mpc;io;qp;bench;sim;firmware"
 cmake --build build-sanitize -j "$jobs"
-ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
+# The allocation tests run here on an explicit small sample (TILTCTL_ALLOCATION_SAMPLES demands
+# per vehicle, read by tests/allocation/test_priority_random.cpp): the sanitizers check memory
+# and undefined behaviour, which does not need the Release build's 10 000.
+TILTCTL_ALLOCATION_SAMPLES=200 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
   ctest --test-dir build-sanitize -j "$jobs" --output-on-failure
 
 echo "== BeagleBone cross build (armhf) of trbc-bench, run under qemu-arm as a Cortex-A8"

@@ -103,6 +103,68 @@ void allocation_linearise(const PriorityAllocator<Scalar, Nr>& al, const Vector<
   }
 }
 
+/// Merit vector of (f, s) by the exact static model: entry k < num_levels is level k's
+/// weighted error (as LevelReport::error), entry num_levels the preference objective
+/// thrust_preference sum (f_i / f_max,i)^2 + tilt_preference sum ((s_k - s_pref,k) / unit_k)^2.
+template <class Scalar, int Nr>
+void allocation_merit(const PriorityAllocator<Scalar, Nr>& al, const Vector<Scalar, 6>& w_des,
+                      const Vector<Scalar, Nr>& f, const Vector<Scalar, 2 * Nr>& s,
+                      std::array<Scalar, kMaxPriorityLevels + 1>& m) noexcept {
+  const auto& set = al.settings;
+  Matrix<Scalar, Nr, 2> q;
+  joint_angles_from_actuators(al.map, s, q);
+  Matrix<Scalar, 6, Nr> B;
+  effectiveness(al.vehicle, q, B, WrenchTerms::static_only());
+  const Vector<Scalar, 6> u = (w_des - B * f).cwiseQuotient(al.wrench_scale);
+  for (int k = 0; k < set.num_levels; ++k) {
+    Scalar e2 = Scalar(0);
+    for (int a = 0; a < 6; ++a) {
+      if (al.level_of_axis[static_cast<std::size_t>(a)] != k) continue;
+      const Scalar w = set.levels[static_cast<std::size_t>(k)].weights[static_cast<std::size_t>(a)];
+      e2 += w * w * u(a) * u(a);
+    }
+    m[static_cast<std::size_t>(k)] = std::sqrt(e2);
+  }
+  Scalar p = set.thrust_preference * f.cwiseQuotient(al.f_max).squaredNorm();
+  for (int k = 0; k < al.map.num_actuators; ++k) {
+    const Scalar d = (s(k) - al.s_pref(k)) / al.s_unit(k);
+    p += set.tilt_preference * d * d;
+  }
+  m[static_cast<std::size_t>(set.num_levels)] = p;
+}
+
+/// The acceptance rule of the globalised iteration: is the candidate's merit vector `cand`
+/// lexicographically no worse than `best` (levels within achieved_tolerance, the preference
+/// within hold_slack relative)? Level by level: worse by more than its tolerance rejects;
+/// better by more than it decides (the later entries may then be anything); equal within it
+/// passes to the next. On acceptance `best` becomes the entry-wise best of the entries up to
+/// the deciding one and the candidate's after it, so accepted steps cannot drift a level down
+/// by repeated sub-tolerance losses: every level stays within its tolerance of the best it
+/// had since a higher level last improved.
+template <class Scalar, int Nr>
+bool lexicographic_accept(const PriorityAllocator<Scalar, Nr>& al,
+                          const std::array<Scalar, kMaxPriorityLevels + 1>& cand,
+                          std::array<Scalar, kMaxPriorityLevels + 1>& best) noexcept {
+  const auto& set = al.settings;
+  const int n = set.num_levels;
+  int decisive = n + 1;
+  for (int k = 0; k <= n; ++k) {
+    const std::size_t ks = static_cast<std::size_t>(k);
+    const Scalar tol = k < n ? set.achieved_tolerance
+                             : set.hold_slack * std::max(Scalar(1), std::abs(best[ks]));
+    if (!(cand[ks] <= best[ks] + tol)) return false;  // also rejects NaN
+    if (cand[ks] < best[ks] - tol) {
+      decisive = k;
+      break;
+    }
+  }
+  for (int k = 0; k <= n; ++k) {
+    const std::size_t ks = static_cast<std::size_t>(k);
+    best[ks] = k < decisive ? std::min(best[ks], cand[ks]) : cand[ks];
+  }
+  return true;
+}
+
 /// Fills the exact wrench, the level reports and the active limits of `out` from out.f, out.s.
 template <class Scalar, int Nr>
 void allocation_report(const PriorityAllocator<Scalar, Nr>& al,
@@ -224,42 +286,114 @@ Status allocate(const PriorityAllocator<Scalar, Nr>& allocator,
     return out.status;
   }
   constexpr int Nv = 3 * Nr;
+  constexpr std::size_t Nm = static_cast<std::size_t>(kMaxPriorityLevels + 1);
+  std::array<Scalar, Nm> best{}, cand{};
+  detail::allocation_merit(al, w_des, out.f, out.s, best);
+  Vector<Scalar, Nr> f_try;
+  Vector<Scalar, 2 * Nr> s_try = out.s;
   Vector<Scalar, 6> w;
-  for (int it = 0; it < set.max_iterations; ++it) {
-    detail::allocation_linearise(al, out.f, out.s, ws, w);
+  Scalar radius = set.trust_region;
+  bool linearised = false;
+  int accepted_in_row = 0;
+  ws.accepted_steps = ws.rejected_steps = ws.correction_failures = 0;
+  // The level data of the linearisation at (f, s) (the trust region is set by `bounds`).
+  auto linearise = [&](const Vector<Scalar, Nr>& f, const Vector<Scalar, 2 * Nr>& s) {
+    detail::allocation_linearise(al, f, s, ws, w);
     ws.residual = (w_des - w).cwiseQuotient(al.wrench_scale);
     for (int i = 0; i < Nr; ++i) {
-      ws.lower(i) = (b.f_lo(i) - out.f(i)) / al.f_max(i);
-      ws.upper(i) = (b.f_hi(i) - out.f(i)) / al.f_max(i);
-      ws.pref_target(i) = -out.f(i) / al.f_max(i);  // least thrust
+      ws.lower(i) = (b.f_lo(i) - f(i)) / al.f_max(i);
+      ws.upper(i) = (b.f_hi(i) - f(i)) / al.f_max(i);
+      ws.pref_target(i) = -f(i) / al.f_max(i);  // least thrust
       ws.pref_weight(i) = set.thrust_preference;
     }
     for (int k = 0; k < 2 * Nr; ++k) {
+      ws.pref_target(Nr + k) = (al.s_pref(k) - s(k)) / al.s_unit(k);
+      ws.pref_weight(Nr + k) = set.tilt_preference;
+    }
+  };
+  auto bounds = [&](const Vector<Scalar, 2 * Nr>& s, Scalar r) {
+    for (int k = 0; k < 2 * Nr; ++k) {
       const int v = Nr + k;
       const Scalar u = al.s_unit(k);
-      ws.lower(v) = std::max(b.s_lo(k) - out.s(k), -set.trust_region) / u;
-      ws.upper(v) = std::min(b.s_hi(k) - out.s(k), set.trust_region) / u;
-      ws.pref_target(v) = (al.s_pref(k) - out.s(k)) / u;
-      ws.pref_weight(v) = set.tilt_preference;
+      ws.lower(v) = std::max(b.s_lo(k) - s(k), -r) / u;
+      ws.upper(v) = std::min(b.s_hi(k) - s(k), r) / u;
     }
     ws.lower = ws.lower.cwiseMin(Vector<Scalar, Nv>::Zero());  // round-off: 0 stays feasible
     ws.upper = ws.upper.cwiseMax(Vector<Scalar, Nv>::Zero());
+  };
+  // Globalised SQP: each iteration solves the levels on the linearisation at the current point
+  // within the trust region, evaluates the step by the exact model, and takes it only when the
+  // merit vector does not get lexicographically worse; otherwise the radius halves and the
+  // same linearisation is solved again. Accepted steps double the radius (up to trust_region).
+  for (int it = 0; it < set.max_iterations; ++it) {
+    out.iterations = it + 1;
+    if (!linearised) {
+      linearise(out.f, out.s);
+      linearised = true;
+    }
+    bounds(out.s, radius);
     ws.qp_failures += detail::solve_levels(al, ws);
-    Scalar step = Scalar(0);
+    Scalar step = Scalar(0), tilt_step = Scalar(0);
     for (int i = 0; i < Nr; ++i) {
       step = std::max(step, std::abs(ws.step(i)));
-      out.f(i) = std::min(std::max(out.f(i) + ws.step(i) * al.f_max(i), b.f_lo(i)), b.f_hi(i));
+      f_try(i) = std::min(std::max(out.f(i) + ws.step(i) * al.f_max(i), b.f_lo(i)), b.f_hi(i));
     }
     for (int k = 0; k < al.map.num_actuators; ++k) {
       step = std::max(step, std::abs(ws.step(Nr + k)));
-      out.s(k) = std::min(std::max(out.s(k) + ws.step(Nr + k) * al.s_unit(k), b.s_lo(k)), b.s_hi(k));
+      tilt_step = std::max(tilt_step, std::abs(ws.step(Nr + k)) * al.s_unit(k));
+      s_try(k) = std::min(std::max(out.s(k) + ws.step(Nr + k) * al.s_unit(k), b.s_lo(k)), b.s_hi(k));
     }
-    out.iterations = it + 1;
-    if (al.map.num_actuators == 0 || step <= set.step_tolerance) {  // fixed rotors: linear
+    if (step <= set.step_tolerance) {  // a fixed point of the iteration
       out.converged = true;
       break;
     }
+    if (al.map.num_actuators > 0 && tilt_step > Scalar(0)) {
+      // Second-order correction: at the candidate's tilts the wrench is linear in the thrusts,
+      // so one more level sequence with the tilts fixed gives the candidate its best thrusts
+      // exactly. Without it the step along a held level's tangent loses that level at second
+      // order and the rule below refuses most steps (the Maratos effect).
+      linearise(f_try, s_try);
+      bounds(s_try, Scalar(0));
+      {
+        const int fails = detail::solve_levels(al, ws);
+        ws.correction_failures += fails;
+        ws.qp_failures += fails;
+      }
+      for (int i = 0; i < Nr; ++i) {
+        f_try(i) = std::min(std::max(f_try(i) + ws.step(i) * al.f_max(i), b.f_lo(i)), b.f_hi(i));
+      }
+      linearised = false;
+    }
+    detail::allocation_merit(al, w_des, f_try, s_try, cand);
+    if (detail::lexicographic_accept(al, cand, best)) {
+      ++ws.accepted_steps;
+      out.f = f_try;
+      out.s = s_try;
+      linearised = false;
+      // Grow only after two accepted steps in a row at the radius's edge: growing straight
+      // after a refusal brings back the refused radius and cycles.
+      if (tilt_step >= Scalar(0.5) * radius && ++accepted_in_row >= 2) {
+        radius = std::min(Scalar(2) * radius, set.trust_region);
+      }
+      if (al.map.num_actuators == 0) {  // fixed rotors: the model is exact, one step is the answer
+        out.converged = true;
+        break;
+      }
+    } else {
+      ++ws.rejected_steps;
+      accepted_in_row = 0;
+      radius = Scalar(0.25) * std::min(radius, tilt_step);
+      if (al.map.num_actuators == 0 || tilt_step <= Scalar(0)) break;  // refused an exact step
+      // No tilt step longer than trust_region_tolerance improves the merit vector: a
+      // lexicographic local optimum to that resolution (typically an infeasible level at its
+      // best tilt, which the later levels would like to move).
+      if (radius <= set.trust_region_tolerance) {
+        out.converged = true;
+        break;
+      }
+    }
   }
+  ws.trust_radius = radius;
   detail::allocation_report(al, b, w_des, out);
   if (ws.qp_failures > 0) out.status = Status::NotConverged;
   return out.status;

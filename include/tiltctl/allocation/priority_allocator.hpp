@@ -120,9 +120,10 @@ Result<PriorityAllocator<Scalar, Nr>> make_priority_allocator(
     return fail("max_iterations and proximal_passes must be >= 1");
   }
   if (!positive(s.step_tolerance) || !positive(s.trust_region) ||
+      !positive(s.trust_region_tolerance) ||
       !positive(s.achieved_tolerance) || !positive(s.hold_slack) || !positive(s.proximal_weight) ||
       !(s.proximal_weight < Scalar(1))) {
-    return fail("step_tolerance, trust_region, achieved_tolerance, hold_slack must be finite and "
+    return fail("step_tolerance, trust_region, trust_region_tolerance, achieved_tolerance, hold_slack must be finite and "
                 "> 0, proximal_weight in (0, 1)");
   }
   auto map = make_tilt_actuator_map(vehicle);

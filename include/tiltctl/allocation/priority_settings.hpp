@@ -69,8 +69,13 @@ struct PriorityAllocatorSettings {
   /// actuator's range). Fixed-rotor vehicles are linear: one iteration.
   int max_iterations = 20;
   Scalar step_tolerance = is_float ? Scalar(1e-5) : Scalar(1e-11);
-  /// [actuator units] trust region: largest tilt-actuator step per linearisation. > 0.
+  /// [actuator units] trust region: the largest tilt-actuator step per linearisation, and its
+  /// starting radius. A step the exact model finds lexicographically worse is refused and the
+  /// radius divided by 4; two accepted steps in a row at its edge double it (up to this). > 0.
   Scalar trust_region = Scalar(0.25);
+  /// [actuator units] the iteration also ends, converged, when a refusal brings the radius
+  /// to or below this: no tilt step that long improves any level. > 0.
+  Scalar trust_region_tolerance = is_float ? Scalar(1e-4) : Scalar(1e-6);
 
   /// A level is "achieved" when each of its axes misses by at most achieved_tolerance times
   /// the axis scale.

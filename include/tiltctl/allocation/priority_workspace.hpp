@@ -32,11 +32,24 @@ struct PriorityWorkspace {
   Vector<Scalar, Nv> pref_weight = Vector<Scalar, Nv>::Ones();  ///< its diagonal weights
   Vector<Scalar, Nv> step = Vector<Scalar, Nv>::Zero();    ///< (Nv) the step taken, scaled
   /// Per level (then the preference, at index num_levels): the answer of its last QP pass,
-  /// its bound and row multipliers (ActiveSetSolver signs), and the row bounds it was given.
+  /// its bound and row multipliers (ActiveSetSolver signs; rows: hold_rows) and the row bounds.
   std::array<Vector<Scalar, Nv>, static_cast<std::size_t>(Nl)> level_x{}, level_z{};
   std::array<Vector<Scalar, 6>, static_cast<std::size_t>(Nl)> level_y{}, level_lbA{},
       level_ubA{};
+  /// Rows held by the level being solved: an orthonormal basis (num_held rows, the rest zero)
+  /// of the Jacobian rows of the earlier levels' axes, and the value each held row keeps;
+  /// level k of the last linearisation held the first level_held[k] rows.
+  Matrix<Scalar, 6, Nv> hold_rows = Matrix<Scalar, 6, Nv>::Zero();
+  Vector<Scalar, 6> hold_value = Vector<Scalar, 6>::Zero();
+  int num_held = 0;
+  std::array<int, static_cast<std::size_t>(Nl)> level_held{};
   int qp_failures = 0;  ///< level QPs that did not return Ok in the last allocate()
+  int correction_failures = 0;  ///< of those: in the thrust-only corrections (fixed tilts)
+  Status last_qp_failure = Status::Ok;  ///< status of the last failed level QP (Ok: none)
+  /// Iterations of the last allocate(): steps accepted and rejected (trust region halved).
+  int accepted_steps = 0, rejected_steps = 0;
+  /// [actuator units] trust-region radius when the last allocate() stopped.
+  Scalar trust_radius = Scalar(0);
 };
 
 /// Builds the workspace (sets up its QP with the solver's default settings). Design time.

@@ -4,7 +4,8 @@
 /// One linearisation of the prioritised allocation: the sequence of level QPs on the linear
 /// model w(x + delta) ~ w(x) + J delta (docs/allocation.md "One linearisation"). Level k
 /// minimises ||W_k (J_k delta - r_k)||^2 over the step bounds, with the axes of the earlier
-/// levels held at what they achieved (within a slack); a last level picks the preferred step.
+/// levels held at what they achieved (on an orthonormal basis of their rows, within a slack on
+/// failure); a last level picks the preferred step.
 
 #include <cmath>
 #include <limits>
@@ -19,6 +20,33 @@ namespace tiltctl {
 
 namespace detail {
 
+/// Appends the rows of level k (ws.J rows of its axes) to the hold basis ws.hold_rows, made
+/// orthonormal by modified Gram-Schmidt (twice), with the value each row has at the level's
+/// answer c. A row whose remainder after the basis is below 10 sqrt(eps) of its norm depends
+/// on the rows already held (its wrench axis is fixed by them) and is dropped: the held rows
+/// stay independent and perfectly conditioned, so a level QP never meets a degenerate or
+/// inconsistent set of equalities (the cause of the failed level QPs of a plain row hold).
+template <class Scalar, int Nr>
+void hold_level(const PriorityAllocator<Scalar, Nr>& al, PriorityWorkspace<Scalar, Nr>& ws,
+                int k, const Vector<Scalar, 3 * Nr>& c) noexcept {
+  constexpr int Nv = 3 * Nr;
+  const Scalar drop = Scalar(10) * std::sqrt(std::numeric_limits<Scalar>::epsilon());
+  for (int a = 0; a < 6; ++a) {
+    if (al.level_of_axis[static_cast<std::size_t>(a)] != k || ws.num_held >= 6) continue;
+    Vector<Scalar, Nv> r = ws.J.row(a).transpose();
+    const Scalar n0 = r.norm();
+    if (!(n0 > Scalar(0))) continue;
+    for (int pass = 0; pass < 2; ++pass) {
+      for (int j = 0; j < ws.num_held; ++j) r -= ws.hold_rows.row(j).dot(r) * ws.hold_rows.row(j).transpose();
+    }
+    const Scalar n1 = r.norm();
+    if (!(n1 > drop * n0)) continue;
+    ws.hold_rows.row(ws.num_held) = (r / n1).transpose();
+    ws.hold_value(ws.num_held) = ws.hold_rows.row(ws.num_held).dot(c);
+    ++ws.num_held;
+  }
+}
+
 /// Solves the level sequence on ws.J, ws.residual, ws.lower/upper and the preference data;
 /// ws.step receives the answer. Returns the number of level QPs that failed (their level keeps
 /// the previous answer, which satisfies every constraint so far). noexcept, no allocation.
@@ -30,12 +58,16 @@ int solve_levels(const PriorityAllocator<Scalar, Nr>& al, PriorityWorkspace<Scal
   using Vec6 = Vector<Scalar, 6>;
   const auto& set = al.settings;
   const Scalar inf = std::numeric_limits<Scalar>::infinity();
-  // Held axes: as equalities (lbA = ubA; the dual method keeps them in its working set, which
-  // is robust), and, should a solve fail on them, as a slab of +-hold_slack (lbS, ubS).
+  // Held levels: as equalities on the orthonormal hold basis (hold_level), and, should a
+  // solve fail on them, as a slab of +-hold_slack (lbS, ubS).
+  ws.num_held = 0;
+  ws.hold_rows.setZero();
+  ws.hold_value.setZero();
   Vec6 lbA = Vec6::Constant(-inf), ubA = Vec6::Constant(inf);
   Vec6 lbS = lbA, ubS = ubA;
   VecN c = VecN::Zero().cwiseMax(ws.lower).cwiseMin(ws.upper);  // stay put unless asked
   int failures = 0;
+  ws.last_qp_failure = Status::Ok;
   MatH H;
   VecN g;
   for (int k = 0; k <= set.num_levels; ++k) {
@@ -61,16 +93,19 @@ int solve_levels(const PriorityAllocator<Scalar, Nr>& al, PriorityWorkspace<Scal
       H.diagonal().array() += mu;
     }
     const int passes = pref ? 1 : set.proximal_passes;
-    bool ok = ws.qp.refactor(H, ws.J) == Status::Ok;
+    bool ok = ws.qp.refactor(H, ws.hold_rows) == Status::Ok;
+    if (!ok) ws.last_qp_failure = Status::NonConvex;
     bool slab = false;
     for (int p = 0; ok && p < passes; ++p) {
       const VecN f = g - mu * c;
-      ok = ws.qp.solve(f, ws.lower, ws.upper, slab ? lbS : lbA, slab ? ubS : ubA) == Status::Ok;
-      if (!ok && !slab) {
+      Status st = ws.qp.solve(f, ws.lower, ws.upper, slab ? lbS : lbA, slab ? ubS : ubA);
+      if (st != Status::Ok && !slab) {
         slab = true;
         ws.qp.reset_working_set();
-        ok = ws.qp.solve(f, ws.lower, ws.upper, lbS, ubS) == Status::Ok;
+        st = ws.qp.solve(f, ws.lower, ws.upper, lbS, ubS);
       }
+      ok = st == Status::Ok;
+      if (!ok) ws.last_qp_failure = st;
       if (ok) c = ws.qp.x().cwiseMax(ws.lower).cwiseMin(ws.upper);
     }
     if (!ok) ++failures;
@@ -79,15 +114,17 @@ int solve_levels(const PriorityAllocator<Scalar, Nr>& al, PriorityWorkspace<Scal
     ws.level_y[ks] = ok ? ws.qp.multipliers_constraints() : Vec6::Zero();
     ws.level_lbA[ks] = slab ? lbS : lbA;
     ws.level_ubA[ks] = slab ? ubS : ubA;
+    ws.level_held[ks] = ws.num_held;
     if (pref) break;
     // Hold this level's axes at what it achieved.
-    for (int a = 0; a < 6; ++a) {
-      if (al.level_of_axis[static_cast<std::size_t>(a)] != k) continue;
-      const Scalar held = ws.J.row(a).dot(c);
+    const int before = ws.num_held;
+    hold_level(al, ws, k, c);
+    for (int j = before; j < ws.num_held; ++j) {
+      const Scalar held = ws.hold_value(j);
       const Scalar slack = set.hold_slack * std::max(Scalar(1), std::abs(held));
-      lbA(a) = ubA(a) = held;
-      lbS(a) = held - slack;
-      ubS(a) = held + slack;
+      lbA(j) = ubA(j) = held;
+      lbS(j) = held - slack;
+      ubS(j) = held + slack;
     }
   }
   ws.step = c;
