@@ -160,12 +160,13 @@ class ActiveSetSolver {
   /// working set (the tables of the old H are gone), and condition_estimate() becomes NaN.
   /// \param[in] H (n×n) symmetric positive definite Hessian
   /// \param[in] A (m×n) constraint matrix
-  /// \return Ok; InvalidArgument (no successful setup() before, a non-finite entry, an
-  ///         asymmetric H); NonConvex (H not numerically positive definite). After a failure
+  /// \return Ok; InvalidArgument (Dynamic sizes, no successful setup() before, a non-finite
+  ///         entry, an asymmetric H); NonConvex (H not numerically positive definite). After a failure
   ///         solve() returns InvalidArgument until the next successful setup() or refactor().
   Status refactor(const MatrixNvNv& H, const MatrixNcNv& A) noexcept {
-    static_assert(Nv != Eigen::Dynamic && Nc != Eigen::Dynamic,
-                  "ActiveSetSolver::refactor() is for fixed sizes (use setup() otherwise)");
+    // A run-time refusal, not a static_assert: explicit instantiations of a Dynamic solver
+    // (the qp tests have one) instantiate every member.
+    if (Nv == Eigen::Dynamic || Nc == Eigen::Dynamic) return Status::InvalidArgument;
     ready_ = false;
     proximal_ = false;
     condition_ = std::numeric_limits<Scalar>::quiet_NaN();
