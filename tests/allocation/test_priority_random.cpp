@@ -297,8 +297,11 @@ TEST_CASE("float matches double", "[allocation][random]") {
                       Eigen::Matrix<float, 6, 2>::Zero().eval(), of);
     // Only fixed points: a call that ended on a collapsed trust radius is a local optimum to
     // that radius only (sqrt of the achieved tolerance in the tilts), which float and double
-    // resolve differently.
+    // resolve differently. And only calls where every level is achieved in both: with an
+    // infeasible level the non-convex problem has several local answers, and the two
+    // precisions, accepting different steps, may end in different ones (seen: 2 in 500).
     if (!od.converged || !of.converged) continue;
+    if (od.status != tiltctl::Status::Ok || of.status != tiltctl::Status::Ok) continue;
     if (wd.trust_radius <= ad.settings.trust_region_tolerance ||
         wf.trust_radius <= af.settings.trust_region_tolerance) continue;
     ++compared;
