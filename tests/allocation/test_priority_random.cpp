@@ -295,15 +295,11 @@ TEST_CASE("float matches double", "[allocation][random]") {
     tiltctl::allocate(ad, wd, w, (0.5 * ad.f_max).eval(), Eigen::Matrix<double, 6, 2>::Zero().eval(), od);
     tiltctl::allocate(af, wf, w.cast<float>().eval(), (0.5f * af.f_max).eval(),
                       Eigen::Matrix<float, 6, 2>::Zero().eval(), of);
-    // Only fixed points: a call that ended on a collapsed trust radius is a local optimum to
-    // that radius only (sqrt of the achieved tolerance in the tilts), which float and double
-    // resolve differently. And only calls where every level is achieved in both: with an
-    // infeasible level the non-convex problem has several local answers, and the two
-    // precisions, accepting different steps, may end in different ones (seen: 2 in 500).
+    // Only converged calls where every level is achieved in both: with an infeasible level the
+    // non-convex problem has several local answers, and the two precisions, accepting
+    // different steps, may end in different ones (seen: 2 in 500, 6 % of the axis scale).
     if (!od.converged || !of.converged) continue;
     if (od.status != tiltctl::Status::Ok || of.status != tiltctl::Status::Ok) continue;
-    if (wd.trust_radius <= ad.settings.trust_region_tolerance ||
-        wf.trust_radius <= af.settings.trust_region_tolerance) continue;
     ++compared;
     // Achieved wrenches agree to 1e-3 of the axis scale (float's tolerances are 1e-4 .. 1e-5).
     const Eigen::Matrix<double, 6, 1> diff =
