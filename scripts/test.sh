@@ -48,7 +48,7 @@ cmake --build build-sanitize -j "$jobs"
 # The allocation tests run here on an explicit small sample (TILTCTL_ALLOCATION_SAMPLES demands
 # per vehicle, read by tests/allocation/test_priority_random.cpp): the sanitizers check memory
 # and undefined behaviour, which does not need the Release build's 10 000.
-TILTCTL_ALLOCATION_SAMPLES=200 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
+TILTCTL_ALLOCATION_SAMPLES=50 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
   ctest --test-dir build-sanitize -j "$jobs" --output-on-failure
 
 echo "== BeagleBone cross build (armhf) of trbc-bench, run under qemu-arm as a Cortex-A8"

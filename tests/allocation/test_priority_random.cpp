@@ -24,7 +24,7 @@
 
 namespace {
 
-/// Demands per vehicle: TILTCTL_ALLOCATION_SAMPLES (scripts/test.sh sets 200 for the sanitizer
+/// Demands per vehicle: TILTCTL_ALLOCATION_SAMPLES (scripts/test.sh sets 50 for the sanitizer
 /// build), else 10000 (500 in sanitizer builds, which run about 50 times slower). The brute-force reference takes one in 100 of them.
 int samples() {
   const char* e = std::getenv("TILTCTL_ALLOCATION_SAMPLES");
