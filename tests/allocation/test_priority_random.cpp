@@ -290,7 +290,9 @@ TEST_CASE("float matches double", "[allocation][random]") {
   tiltctl::PriorityAllocation<double, 6> od;
   tiltctl::PriorityAllocation<float, 6> of;
   int compared = 0;
-  for (int t = 0; t < std::max(10, samples() / 20); ++t) {
+  // A fixed 500 demands in every build (not samples()): few of them end with every level
+  // achieved and converged in both precisions, and the test needs some to compare.
+  for (int t = 0; t < 500; ++t) {
     const auto w = random_demand(ad, g);
     tiltctl::allocate(ad, wd, w, (0.5 * ad.f_max).eval(), Eigen::Matrix<double, 6, 2>::Zero().eval(), od);
     tiltctl::allocate(af, wf, w.cast<float>().eval(), (0.5f * af.f_max).eval(),
