@@ -163,5 +163,5 @@ check "sweep redirected: no progress on stderr" $([ $rc -eq 0 ] && [ ! -s "$tmp.
 
 # 8: an unknown subcommand is named back, one line, exit 2.
 "$exe" frobnicate --json >"$tmp.out" 2>"$tmp.err"; rc=$?
-check "unknown subcommand: exit 2, named, one line" $([ $rc -eq 2 ] && [ "$(wc -l <"$tmp.err")" -eq 1 ] && grep -q '^tiltctl: unknown subcommand "frobnicate"; give qp, vehicle, simulate or sweep (see --help)$' "$tmp.err" && [ ! -s "$tmp.out" ]; echo $?)
+check "unknown subcommand: exit 2, named, one line" $([ $rc -eq 2 ] && [ "$(wc -l <"$tmp.err")" -eq 1 ] && grep -q '^tiltctl: unknown subcommand "frobnicate"; give qp, vehicle, allocate, simulate or sweep (see --help)$' "$tmp.err" && [ ! -s "$tmp.out" ]; echo $?)
 exit $fail
