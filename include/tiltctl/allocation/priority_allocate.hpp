@@ -279,6 +279,7 @@ Status allocate(const PriorityAllocator<Scalar, Nr>& allocator,
   out.iterations = 0;
   out.converged = false;
   ws.qp_failures = 0;
+  ws.regularised_retries = 0;
   if (!w_des.allFinite() || !f_now.allFinite() || !q_now.allFinite()) {
     detail::allocation_report(al, b, w_des, out);
     for (auto& l : out.levels) l.achieved = false;
@@ -321,6 +322,21 @@ Status allocate(const PriorityAllocator<Scalar, Nr>& allocator,
     ws.lower = ws.lower.cwiseMin(Vector<Scalar, Nv>::Zero());  // round-off: 0 stays feasible
     ws.upper = ws.upper.cwiseMax(Vector<Scalar, Nv>::Zero());
   };
+  // At the current tilts the wrench is linear in the thrusts: start from the best thrusts
+  // there (one level sequence with the tilts fixed), so that even a call whose every tilt
+  // step is refused returns thrusts that are lexicographically optimal for its tilts.
+  if (al.map.num_actuators > 0) {
+    linearise(out.f, out.s);
+    bounds(out.s, Scalar(0));
+    const int fails = detail::solve_levels(al, ws);
+    ws.correction_failures += fails;
+    ws.qp_failures += fails;
+    for (int i = 0; i < Nr; ++i) {
+      f_try(i) = std::min(std::max(out.f(i) + ws.step(i) * al.f_max(i), b.f_lo(i)), b.f_hi(i));
+    }
+    detail::allocation_merit(al, w_des, f_try, out.s, cand);
+    if (detail::lexicographic_accept(al, cand, best)) out.f = f_try;
+  }
   // Globalised SQP: each iteration solves the levels on the linearisation at the current point
   // within the trust region, evaluates the step by the exact model, and takes it only when the
   // merit vector does not get lexicographically worse; otherwise the radius halves and the

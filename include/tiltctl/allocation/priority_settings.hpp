@@ -87,7 +87,9 @@ struct PriorityAllocatorSettings {
   /// positive definite; its bias is removed by proximal_passes re-solves centred at the
   /// previous answer (each shrinks it by about this factor).
   Scalar proximal_weight = is_float ? Scalar(1e-3) : Scalar(1e-6);
-  int proximal_passes = 2;  ///< >= 1 QP solves per level and linearisation
+  /// >= 1: at most this many QP solves per level and linearisation; the passes stop early
+  /// once one moves the answer by at most step_tolerance.
+  int proximal_passes = 4;
 };
 
 }  // namespace tiltctl

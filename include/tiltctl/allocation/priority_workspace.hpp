@@ -45,6 +45,8 @@ struct PriorityWorkspace {
   std::array<int, static_cast<std::size_t>(Nl)> level_held{};
   int qp_failures = 0;  ///< level QPs that did not return Ok in the last allocate()
   int correction_failures = 0;  ///< of those: in the thrust-only corrections (fixed tilts)
+  /// Level QPs that failed and were solved again with a larger Tikhonov weight (lexicographic.hpp)
+  int regularised_retries = 0;
   Status last_qp_failure = Status::Ok;  ///< status of the last failed level QP (Ok: none)
   /// Iterations of the last allocate(): steps accepted and rejected (trust region halved).
   int accepted_steps = 0, rejected_steps = 0;

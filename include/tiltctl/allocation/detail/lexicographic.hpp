@@ -20,6 +20,10 @@ namespace tiltctl {
 
 namespace detail {
 
+/// Largest relative Tikhonov weight a failed level QP is retried with (see solve_levels).
+template <class Scalar>
+inline constexpr Scalar kMaxProximalWeight = Scalar(0.1);
+
 /// Appends the rows of level k (ws.J rows of its axes) to the hold basis ws.hold_rows, made
 /// orthonormal by modified Gram-Schmidt (twice), with the value each row has at the level's
 /// answer c. A row whose remainder after the basis is below 10 sqrt(eps) of its norm depends
@@ -73,7 +77,6 @@ int solve_levels(const PriorityAllocator<Scalar, Nr>& al, PriorityWorkspace<Scal
   for (int k = 0; k <= set.num_levels; ++k) {
     const std::size_t ks = static_cast<std::size_t>(k);
     const bool pref = k == set.num_levels;
-    Scalar mu = Scalar(0);
     if (pref) {
       H = ws.pref_weight.asDiagonal();
       g = -ws.pref_weight.cwiseProduct(ws.pref_target);
@@ -87,27 +90,50 @@ int solve_levels(const PriorityAllocator<Scalar, Nr>& al, PriorityWorkspace<Scal
         H.noalias() += w2 * ws.J.row(a).transpose() * ws.J.row(a);
         g.noalias() -= (w2 * ws.residual(a)) * ws.J.row(a).transpose();
       }
-      // Tikhonov term centred at the previous answer: H > 0, and the re-solves below remove
-      // its bias (proximal-point iterations on the level's own objective).
-      mu = set.proximal_weight * std::max(H.diagonal().maxCoeff(), Scalar(1e-3));
-      H.diagonal().array() += mu;
     }
-    const int passes = pref ? 1 : set.proximal_passes;
-    bool ok = ws.qp.refactor(H, ws.hold_rows) == Status::Ok;
-    if (!ok) ws.last_qp_failure = Status::NonConvex;
-    bool slab = false;
-    for (int p = 0; ok && p < passes; ++p) {
-      const VecN f = g - mu * c;
-      Status st = ws.qp.solve(f, ws.lower, ws.upper, slab ? lbS : lbA, slab ? ubS : ubA);
-      if (st != Status::Ok && !slab) {
-        slab = true;
-        ws.qp.reset_working_set();
-        st = ws.qp.solve(f, ws.lower, ws.upper, lbS, ubS);
+    // Tikhonov term centred at the previous answer: H + mu I > 0, and the re-solves remove its
+    // bias (proximal-point iterations on the level's own objective). The level's H has rank
+    // <= its axes, so mu sets the condition of the QP (about 1 / weight); a solve that fails
+    // on it is tried again with the weight 1000 times larger (a better-conditioned QP, a
+    // larger bias that the next linearisation removes), up to kMaxProximalWeight.
+    // Relative to the largest curvature among the variables free to move (a thrust-only
+    // correction fixes the tilts, whose curvature would otherwise set mu for the thrusts).
+    Scalar curvature = Scalar(1e-3);
+    for (int i = 0; i < Nv; ++i) {
+      if (ws.upper(i) > ws.lower(i)) curvature = std::max(curvature, H(i, i));
+    }
+    const VecN c_level = c;
+    bool ok = false, slab = false;
+    for (Scalar weight = set.proximal_weight; !ok; weight *= Scalar(1000)) {
+      const Scalar mu = pref ? Scalar(0)
+                             : std::min(weight, kMaxProximalWeight<Scalar>) * curvature;
+      MatH Hmu = H;
+      Hmu.diagonal().array() += mu;
+      c = c_level;
+      slab = false;
+      ok = ws.qp.refactor(Hmu, ws.hold_rows) == Status::Ok;
+      if (!ok) ws.last_qp_failure = Status::NonConvex;
+      const int passes = pref ? 1 : set.proximal_passes;
+      for (int p = 0; ok && p < passes; ++p) {
+        const VecN f = g - mu * c;
+        Status st = ws.qp.solve(f, ws.lower, ws.upper, slab ? lbS : lbA, slab ? ubS : ubA);
+        if (st != Status::Ok && !slab) {
+          slab = true;
+          ws.qp.reset_working_set();
+          st = ws.qp.solve(f, ws.lower, ws.upper, lbS, ubS);
+        }
+        ok = st == Status::Ok;
+        if (!ok) ws.last_qp_failure = st;
+        if (!ok) break;
+        const VecN next = ws.qp.x().cwiseMax(ws.lower).cwiseMin(ws.upper);
+        const Scalar change = (next - c).cwiseAbs().maxCoeff();
+        c = next;
+        if (p > 0 && change <= set.step_tolerance) break;  // the bias is gone
       }
-      ok = st == Status::Ok;
-      if (!ok) ws.last_qp_failure = st;
-      if (ok) c = ws.qp.x().cwiseMax(ws.lower).cwiseMin(ws.upper);
+      if (pref || weight >= kMaxProximalWeight<Scalar>) break;
+      if (!ok) ++ws.regularised_retries;
     }
+    if (!ok) c = c_level;
     if (!ok) ++failures;
     ws.level_x[ks] = c;
     ws.level_z[ks] = ok ? ws.qp.multipliers_bounds() : VecN::Zero();
