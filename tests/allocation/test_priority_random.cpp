@@ -182,9 +182,15 @@ tiltctl::Vector<S, 6> random_demand(const tiltctl::PriorityAllocator<S, Nr>& al,
   return w;
 }
 
-/// Every check that needs no reference solution, over successive calls with rate limits.
+/// Limits: every check that needs no reference solution plus the brute-force thrusts, over
+/// successive calls with rate limits; Quality: a first-level-only allocation from the same
+/// state, and convergence; Neighbours: nearby tilts of converged calls.
+enum class Mode { Limits, Quality, Neighbours };
+
+/// The checks of `mode` over successive calls with rate limits.
 template <int Nr>
-void check_vehicle(const char* name, const tiltctl::Vehicle<double, Nr>& v, bool quality) {
+void check_vehicle(const char* name, const tiltctl::Vehicle<double, Nr>& v, Mode mode) {
+  const bool quality = mode == Mode::Quality;
   INFO(name);
   tiltctl::PriorityAllocatorSettings<double> set;
   set.sample_time = 0.01;
@@ -199,7 +205,9 @@ void check_vehicle(const char* name, const tiltctl::Vehicle<double, Nr>& v, bool
   tiltctl::PriorityAllocation<double, Nr> out, out1;
   Eigen::Matrix<double, Nr, 1> f = 0.4 * al.f_max;
   Eigen::Matrix<double, Nr, 2> q = Eigen::Matrix<double, Nr, 2>::Zero();
-  const int n = quality ? std::max(10, samples() / 10) : samples();
+  const int n = mode != Mode::Limits ? std::max(10, samples() / 10) : samples();
+  int neighbours = 0, better_neighbours = 0;
+  double worst_gain = 0;
   int converged = 0, degraded = 0, both = 0, qp_failed = 0, referenced = 0, slack_traded = 0;
   // The brute force costs 3^Nr faces per level: every call up to 4 rotors, one in 10 beyond.
   const int reference_every = Nr <= 4 ? 1 : 10;
@@ -247,7 +255,7 @@ void check_vehicle(const char* name, const tiltctl::Vehicle<double, Nr>& v, bool
     // At the tilts it returns, the thrusts are the lexicographic optimum (brute force): no
     // level is traded for a later one there. Calls whose level QP failed are counted instead.
     qp_failed += st == tiltctl::Status::NotConverged;
-    if (!quality && st != tiltctl::Status::NotConverged && t % reference_every == 0) {
+    if (mode == Mode::Limits && st != tiltctl::Status::NotConverged && t % reference_every == 0) {
       ++referenced;
       const auto ref = brute_force_thrusts(v, al, w, out.q, f_lo, f_hi);
       INFO("call " << t);
@@ -271,6 +279,40 @@ void check_vehicle(const char* name, const tiltctl::Vehicle<double, Nr>& v, bool
         ++slack_traded;
       }
     }
+    // A converged call is a local lexicographic optimum in the tilts too: no nearby tilt
+    // (random directions, 1e-4 to 1e-2 of each actuator's range, within every limit) with its
+    // brute-force best thrusts does lexicographically better beyond the achieved tolerance.
+    if (mode == Mode::Neighbours && al.map.num_actuators > 0 && out.converged &&
+        st != tiltctl::Status::NotConverged && t % reference_every == 0) {
+      Eigen::Matrix<double, 2 * Nr, 1> s_prev;
+      tiltctl::actuators_from_joint_angles(al.map, q, s_prev);
+      std::uniform_real_distribution<double> u(-1, 1);
+      for (double r : {1e-4, 1e-3, 1e-2}) {
+        for (int d = 0; d < 4; ++d) {
+          Eigen::Matrix<double, 2 * Nr, 1> sp = out.s;
+          for (int k = 0; k < al.map.num_actuators; ++k) {
+            const double lo = std::max(al.map.s_min(k), s_prev(k) - al.s_rate(k));
+            const double hi = std::min(al.map.s_max(k), s_prev(k) + al.s_rate(k));
+            sp(k) = std::min(std::max(out.s(k) + r * al.s_unit(k) * u(g), lo), hi);
+          }
+          Eigen::Matrix<double, Nr, 2> qp;
+          tiltctl::joint_angles_from_actuators(al.map, sp, qp);
+          const auto ref = brute_force_thrusts(v, al, w, qp, f_lo, f_hi);
+          ++neighbours;
+          for (int k = 0; k < 4; ++k) {
+            const double e = out.levels[std::size_t(k)].error, en = ref.error[std::size_t(k)];
+            if (std::abs(e - en) <= set.achieved_tolerance) continue;
+            if (en < e) {
+              ++better_neighbours;
+              worst_gain = std::max(worst_gain, e - en);
+              INFO("call " << t << " radius " << r << " level " << k << ": " << e << ", nearby " << en);
+              CHECK(en >= e);
+            }
+            break;
+          }
+        }
+      }
+    }
     if (quality) {
       tiltctl::allocate(al1, ws1, w, f, q, out1);
       // Compared where both ended converged (local optima of a non-convex problem; a call on
@@ -292,6 +334,11 @@ void check_vehicle(const char* name, const tiltctl::Vehicle<double, Nr>& v, bool
   // Trades within the tolerance are rare (measured: 6 of 1000 calls, dual-axis quad).
   INFO("within-tolerance trades " << slack_traded << " of " << referenced);
   CHECK(qp_failed <= n / 12);
+  if (mode == Mode::Neighbours) {
+    WARN(name << ": " << better_neighbours << " of " << neighbours
+              << " nearby tilts better, by at most " << worst_gain);
+    return;
+  }
   if (!quality) {
     CHECK(slack_traded <= referenced / 50);
     CHECK(referenced >= n / reference_every * 9 / 10);
@@ -306,18 +353,18 @@ void check_vehicle(const char* name, const tiltctl::Vehicle<double, Nr>& v, bool
 
 }  // namespace
 
-void check_all(bool quality) {
-  check_vehicle("thesis bicopter", tiltctl::make_thesis_bicopter<double>().value(), quality);
-  check_vehicle("Ryll quad", tiltctl::make_ryll_quad<double>().value(), quality);
-  check_vehicle("dual-axis quad", tiltctl::make_dual_axis_quad<double>().value(), quality);
+void check_all(Mode mode) {
+  check_vehicle("thesis bicopter", tiltctl::make_thesis_bicopter<double>().value(), mode);
+  check_vehicle("Ryll quad", tiltctl::make_ryll_quad<double>().value(), mode);
+  check_vehicle("dual-axis quad", tiltctl::make_dual_axis_quad<double>().value(), mode);
   check_vehicle("tail-tilt tricopter", tiltctl::make_tail_tilt_tricopter<double>().value(),
-                quality);
-  check_vehicle("fixed hexa", tiltctl::make_fixed_hexa<double>().value(), quality);
-  check_vehicle("FAST-Hex", tiltctl::make_fast_hex<double>().value(), quality);
+                mode);
+  check_vehicle("fixed hexa", tiltctl::make_fixed_hexa<double>().value(), mode);
+  check_vehicle("FAST-Hex", tiltctl::make_fast_hex<double>().value(), mode);
 }
 
 TEST_CASE("random demands: limits, coupling, rates, exact wrench", "[allocation][random]") {
-  check_all(false);
+  check_all(Mode::Limits);
 }
 
 // From the same state, a first-level-only allocation does no better on the first level (where
@@ -325,7 +372,18 @@ TEST_CASE("random demands: limits, coupling, rates, exact wrench", "[allocation]
 // always converge. The converged fraction of the tilting vehicles is reported.
 TEST_CASE("random demands: first level never given up, converged fraction",
           "[allocation][random]") {
-  check_all(true);
+  check_all(Mode::Quality);
+}
+
+// Known gap (docs/allocation.md "Limits of the method"): the linearised levels do not see the
+// curvature of the held levels in the tilts, so a call may stop, converged by its trust-region
+// rule, where a nearby tilt does a little better on some level (measured on 1000 calls each: 2
+// to 26 % of the nearby tilts tried, by up to 1.2e-3 of the axis scale on the tail-tilt
+// tricopter, 2.3e-4 on the Ryll quad, 6e-5 on the bicopter). Stated as the property it should
+// have.
+TEST_CASE("random demands: converged calls are local optima in the tilts",
+          "[allocation][random][!mayfail]") {
+  check_all(Mode::Neighbours);
 }
 
 TEST_CASE("fixed hexa: every level equals a brute-force lexicographic reference",
