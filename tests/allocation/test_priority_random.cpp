@@ -329,9 +329,9 @@ void check_vehicle(const char* name, const tiltctl::Vehicle<double, Nr>& v, Mode
   // and bounded from below at what the iteration achieves now on these demands (measured:
   // docs/allocation.md); fixed rotors are linear and always converge.
   // A level QP that fails after its retries (lexicographic.hpp) keeps the previous answer:
-  // measured on these demands (docs/allocation.md) at most 6 % of the calls, FAST-Hex.
+  // measured on these demands (docs/allocation.md) at most 5 % of the calls, FAST-Hex.
   INFO("level QP failed in " << qp_failed << " of " << n << " calls");
-  // Trades within the tolerance are rare (measured: 6 of 1000 calls, dual-axis quad).
+  // Trades within the tolerance are rare (measured: 16 of 10 000 calls, dual-axis quad).
   INFO("within-tolerance trades " << slack_traded << " of " << referenced);
   CHECK(qp_failed <= n / 12);
   if (mode == Mode::Neighbours) {
@@ -340,6 +340,8 @@ void check_vehicle(const char* name, const tiltctl::Vehicle<double, Nr>& v, Mode
     return;
   }
   if (!quality) {
+    WARN(name << ": level QP failed in " << qp_failed << " of " << n << " calls; brute-force"
+              << " thrusts on " << referenced << ", within-tolerance trades " << slack_traded);
     CHECK(slack_traded <= referenced / 50);
     CHECK(referenced >= n / reference_every * 9 / 10);
     return;
