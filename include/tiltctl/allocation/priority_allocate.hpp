@@ -4,7 +4,8 @@
 /// `allocate(allocator, workspace, w_des, f_now, q_now, out)`: prioritised allocation of a
 /// wrench demand to thrusts and tilt actuators by a sequence of linearisations, each solved as
 /// a lexicographic sequence of QPs (docs/allocation.md). Run time: noexcept, fixed size, no
-/// allocation, bounded by max_iterations x (levels + 1) x proximal_passes QP solves.
+/// allocation, bounded by (2 max_iterations + 1) level sequences of (levels + 1) levels, each
+/// at most 6 proximal_passes QP solves (slab re-solves and the retries of lexicographic.hpp).
 
 #include <algorithm>
 #include <cmath>

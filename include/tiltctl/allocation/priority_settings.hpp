@@ -85,7 +85,8 @@ struct PriorityAllocatorSettings {
   Scalar hold_slack = is_float ? Scalar(2e-6) : Scalar(1e-9);
   /// Tikhonov weight (relative to the level's curvature) that makes each level's Hessian
   /// positive definite; its bias is removed by proximal_passes re-solves centred at the
-  /// previous answer (each shrinks it by about this factor).
+  /// previous answer (each shrinks it by about this factor). A level QP that fails on it is
+  /// solved again with the weight 1000 times larger, up to 0.1 (docs/allocation.md).
   Scalar proximal_weight = is_float ? Scalar(1e-3) : Scalar(1e-6);
   /// >= 1: at most this many QP solves per level and linearisation; the passes stop early
   /// once one moves the answer by at most step_tolerance.

@@ -95,7 +95,8 @@ int solve_levels(const PriorityAllocator<Scalar, Nr>& al, PriorityWorkspace<Scal
     // bias (proximal-point iterations on the level's own objective). The level's H has rank
     // <= its axes, so mu sets the condition of the QP (about 1 / weight); a solve that fails
     // on it is tried again with the weight 1000 times larger (a better-conditioned QP, a
-    // larger bias that the next linearisation removes), up to kMaxProximalWeight.
+    // larger bias that the next linearisation removes), up to kMaxProximalWeight: at most
+    // three tries with the default weight.
     // Relative to the largest curvature among the variables free to move (a thrust-only
     // correction fixes the tilts, whose curvature would otherwise set mu for the thrusts).
     Scalar curvature = Scalar(1e-3);
@@ -104,9 +105,9 @@ int solve_levels(const PriorityAllocator<Scalar, Nr>& al, PriorityWorkspace<Scal
     }
     const VecN c_level = c;
     bool ok = false, slab = false;
-    for (Scalar weight = set.proximal_weight; !ok; weight *= Scalar(1000)) {
-      const Scalar mu = pref ? Scalar(0)
-                             : std::min(weight, kMaxProximalWeight<Scalar>) * curvature;
+    for (Scalar weight = set.proximal_weight;;
+         weight = std::min(Scalar(1000) * weight, kMaxProximalWeight<Scalar>)) {
+      const Scalar mu = pref ? Scalar(0) : weight * curvature;
       MatH Hmu = H;
       Hmu.diagonal().array() += mu;
       c = c_level;
@@ -130,8 +131,8 @@ int solve_levels(const PriorityAllocator<Scalar, Nr>& al, PriorityWorkspace<Scal
         c = next;
         if (p > 0 && change <= set.step_tolerance) break;  // the bias is gone
       }
-      if (pref || weight >= kMaxProximalWeight<Scalar>) break;
-      if (!ok) ++ws.regularised_retries;
+      if (ok || pref || weight >= kMaxProximalWeight<Scalar>) break;
+      ++ws.regularised_retries;
     }
     if (!ok) c = c_level;
     if (!ok) ++failures;
