@@ -326,15 +326,20 @@ Status allocate(const PriorityAllocator<Scalar, Nr>& allocator,
   // At the current tilts the wrench is linear in the thrusts: start from the best thrusts
   // there (one level sequence with the tilts fixed), so that even a call whose every tilt
   // step is refused returns thrusts that are lexicographically optimal for its tilts.
-  if (al.map.num_actuators > 0) {
-    linearise(out.f, out.s);
-    bounds(out.s, Scalar(0));
+  // The best thrusts for fixed tilts s, from f (one level sequence with the tilt steps fixed
+  // at zero: exact, the wrench being linear in the thrusts there), into f_try.
+  auto best_thrusts = [&](const Vector<Scalar, Nr>& f, const Vector<Scalar, 2 * Nr>& s) {
+    linearise(f, s);
+    bounds(s, Scalar(0));
     const int fails = detail::solve_levels(al, ws);
     ws.correction_failures += fails;
     ws.qp_failures += fails;
     for (int i = 0; i < Nr; ++i) {
-      f_try(i) = std::min(std::max(out.f(i) + ws.step(i) * al.f_max(i), b.f_lo(i)), b.f_hi(i));
+      f_try(i) = std::min(std::max(f(i) + ws.step(i) * al.f_max(i), b.f_lo(i)), b.f_hi(i));
     }
+  };
+  if (al.map.num_actuators > 0) {
+    best_thrusts(out.f, out.s);
     detail::allocation_merit(al, w_des, f_try, out.s, cand);
     if (detail::lexicographic_accept(al, cand, best)) out.f = f_try;
   }
@@ -369,16 +374,8 @@ Status allocate(const PriorityAllocator<Scalar, Nr>& allocator,
       // so one more level sequence with the tilts fixed gives the candidate its best thrusts
       // exactly. Without it the step along a held level's tangent loses that level at second
       // order and the rule below refuses most steps (the Maratos effect).
-      linearise(f_try, s_try);
-      bounds(s_try, Scalar(0));
-      {
-        const int fails = detail::solve_levels(al, ws);
-        ws.correction_failures += fails;
-        ws.qp_failures += fails;
-      }
-      for (int i = 0; i < Nr; ++i) {
-        f_try(i) = std::min(std::max(f_try(i) + ws.step(i) * al.f_max(i), b.f_lo(i)), b.f_hi(i));
-      }
+      const Vector<Scalar, Nr> f_step = f_try;
+      best_thrusts(f_step, s_try);
       linearised = false;
     }
     detail::allocation_merit(al, w_des, f_try, s_try, cand);
